@@ -22,7 +22,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from sphwarp.waves import wavenumber  # noqa: E402
+from sphwarp.waves import wavenumber
 
 
 def fit(run: Path, t0: float, t1: float, x0: float, x1: float) -> dict:
