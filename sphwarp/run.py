@@ -7,6 +7,7 @@ stability monitor stay responsive without a synchronisation per step.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -175,6 +176,7 @@ class Simulation:
         diag = Diagnostics(cfg.output.diagnostics_interval, sc.n_fluid, d.mass_fluid, h5, self.case)
         try:
             self.solver = solver = Solver(cfg, d, sc, device=self.device)
+            summary["features"] = dataclasses.asdict(solver.model.features)  # what the kernels were built with
             observers = [diag]
             if series is not None:
                 observers.append(Frames(cfg.output.frame_interval, series, cfg.dim, sc.types, cfg.physics.rho0, d.b,

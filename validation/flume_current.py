@@ -34,6 +34,7 @@ from sphwarp.waves import wavenumber  # noqa: E402
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dp", type=float, default=0.04)
+    ap.add_argument("--device", default="cpu")
     ap.add_argument("--depth", type=float, default=0.6)
     ap.add_argument("--H", type=float, default=0.1)
     ap.add_argument("--T", type=float, default=1.1324)
@@ -49,19 +50,22 @@ def main(argv=None):
     ap.add_argument("--alpha", type=float, default=3.54e-3)
     ap.add_argument("--cfl", type=float, default=0.3)
     ap.add_argument("--generation", default="madsen2")
+    ap.add_argument("--tensile", choices=["auto", "on", "off"], default="auto",
+                    help="Monaghan (2000) tensile correction: auto = on with the cubic spline (DualSPHysics)")
     a = ap.parse_args(argv)
     cfg = load_config({
         "name": "flume_current", "case": "flume", "dim": 2, "dp": a.dp, "tmax": a.tmax,
         "flume": {"length": a.length, "depth": a.depth, "beach_slope": 1.0, "freeboard": 0.25, "layers": 3,
                   "damping": {"x_start": a.length - a.damp, "x_end": a.length, "beta_max": 10.0}},
         "wave": {"H": a.H, "T": a.T, "theory": "stokes2", "generation": a.generation, "ramp_periods": 2.0},
-        "physics": {"kernel": a.kernel, "coefh": a.coefh, "coefsound": a.coefsound, "alpha": a.alpha, "cfl": a.cfl},
+        "physics": {"kernel": a.kernel, "coefh": a.coefh, "coefsound": a.coefsound, "alpha": a.alpha, "cfl": a.cfl,
+                    "tensile_correction": {"auto": None, "on": True, "off": False}[a.tensile]},
         "gauges": {"height_spacing": None},
         "output": {"frame_interval": 0.0, "plot": False, "progress": False},
     })
     D = derive(cfg)
     sc = build_scene(cfg, D.b)
-    s = Solver(cfg, D, sc, device="cpu")
+    s = Solver(cfg, D, sc, device=a.device)
     d, H = a.depth, a.H
     xs = np.arange(a.x0, a.x1 + 1e-9, 0.25)
     gauges = SurfaceGauges(s, xs, depth=d, z_lo=d - 2.5 * H - 2 * a.dp, z_hi=d + 2.5 * H + 2 * a.dp,
@@ -114,7 +118,7 @@ def main(argv=None):
     both = fl_start & (snap["code"] == 0)
     inx = (x_start[:, 0] >= a.x0) & (x_start[:, 0] <= a.x1) & both
     drift = (snap["x"][:, 0] - x_start[:, 0]) / (t - t_start)
-    print(f"dp={a.dp} d={d} H={H} T={a.T} coefh={a.coefh} kernel={a.kernel} cs={a.coefsound} alpha={a.alpha} "
+    print(f"dp={a.dp} d={d} H={H} T={a.T} coefh={a.coefh} kernel={a.kernel} cs={a.coefsound} alpha={a.alpha} tensile={a.tensile} "
           f"n={len(sc.types)} steps={steps} wall={wall:.0f}s")
     print(f"  gauges x in [{a.x0}, {a.x1}], t in [{ts[0]:.2f}, {ts[sel][-1]:.2f}] ({nper} periods): "
           f"k_fit = {k_fit:.4f} 1/m, theory k = {k_th:.4f} (ratio {k_fit / k_th:.4f}); "

@@ -89,7 +89,7 @@ def build(args):
     rho[fluid] = density_from_pressure_numpy(1000.0 * g * np.maximum(depth[fluid], 0.0), 1000.0, D.b, 7.0)
     s = Solver(cfg, D, sc, device="cpu")
     s.state.code.assign(wp.array(code.astype(np.int32), dtype=wp.int32, device="cpu"))
-    s.state.rho.assign(wp.array(rho.astype(np.float32), dtype=float, device="cpu"))
+    s.state.rho.assign(wp.array(rho.astype(np.float64), dtype=wp.float64, device="cpu"))  # the state is float64
     return cfg, D, s
 
 

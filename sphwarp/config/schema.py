@@ -62,6 +62,13 @@ class Physics(_Strict):
         1.0, ge=0.0, le=10.0,
         description="multiplier of alpha for fluid–boundary pairs [-] (DualSPHysics ViscoBoundFactor)",
     )
+    tensile_correction: Optional[bool] = Field(
+        None,
+        description="Monaghan (2000) artificial pressure against particle pairing and tensile instability, "
+                    "with DualSPHysics's constants (0.01 P/rho^2 for P > 0, 0.2 |P|/rho^2 for P < 0, times "
+                    "(W(r)/W(dp))^4); default (null): on with the cubic spline, as DualSPHysics always applies "
+                    "it there, off with Wendland",
+    )
     density_diffusion: Literal["none", "molteni2009", "fourtakas2019"] = Field(
         "none", description="density-diffusion term: none, Molteni & Colagrossi 2009, or Fourtakas et al. 2019"
     )

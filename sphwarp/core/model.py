@@ -21,8 +21,17 @@ class Features:
     dim: int
     kernel: str
     ddt: str
+    tensile: bool  # Monaghan (2000) artificial pressure in the momentum equation
     moving: bool
     damping: bool
+
+
+def tensile_correction_on(physics) -> bool:
+    """Whether a run uses Monaghan's (2000) artificial pressure: `physics.tensile_correction`, or by
+    default on with the cubic spline (DualSPHysics applies it to every cubic-spline run) and off with Wendland."""
+    if physics.tensile_correction is not None:
+        return bool(physics.tensile_correction)
+    return physics.kernel == "cubic"
 
 
 class Model:
@@ -32,6 +41,7 @@ class Model:
         self.device = wp.get_device(device)
         damping = cfg.flume.damping if cfg.flume is not None else None
         self.features = Features(cfg.dim, cfg.physics.kernel, cfg.physics.density_diffusion,
+                                 tensile_correction_on(cfg.physics),
                                  bool(np.any(scene.types == TYPE_MOVING)), damping is not None)
         self.particle_count = len(scene.types)
         self.fluid_count = scene.n_fluid
@@ -62,7 +72,7 @@ class Model:
     def _make_params(self, cfg: Config, d: Derived, scene: Scene):
         ph, dim = cfg.physics, cfg.dim
         vec, _ = vec_types(dim)
-        from ..kernels.smoothing import kernel_sigma
+        from ..kernels.smoothing import kernel_sigma, kernel_w_numpy
 
         p = params_struct(dim)()
         p.n_fluid = scene.n_fluid
@@ -70,6 +80,7 @@ class Model:
         p.inv_h = 1.0 / d.h
         p.support2 = d.support**2
         p.sigma = kernel_sigma(ph.kernel, dim, d.h)
+        p.inv_w_dp = 1.0 / float(kernel_w_numpy(ph.kernel, dim, np.array(cfg.dp), d.h))
         p.eta2 = d.eta2
         p.mass_fluid = d.mass_fluid
         p.mass_bound = d.mass_boundary

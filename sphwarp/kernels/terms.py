@@ -20,6 +20,31 @@ def viscosity_monaghan1992(mu: float, cbar: float, rhobar: float, alpha: float):
 
 
 @wp.func
+def tensile_coefficient(prs: float):
+    """One particle's share R_a of Monaghan's (2000) artificial pressure, with DualSPHysics's constants:
+    R_a = 0.01 P_a / rho_a^2 where P_a > 0, -0.2 P_a / rho_a^2 (= 0.2 |P_a| / rho_a^2) where P_a < 0.
+    `prs` is P_a / rho_a^2 [m^5/(kg s^2)], as stored by the EOS kernel; R_a has the same unit."""
+    if prs > 0.0:
+        return 0.01 * prs
+    return -0.2 * prs
+
+
+@wp.func
+def tensile_monaghan2000(prs_a: float, prs_b: float, w: float, inv_w_dp: float):
+    """Artificial pressure of Monaghan (2000), "SPH without a tensile instability", J. Comput. Phys. 159,
+    290-311, in the form DualSPHysics applies with the cubic spline: the pressure term P_a/rho_a^2 + P_b/rho_b^2
+    of the momentum equation gains
+
+        (R_a + R_b) f_ab^4,   f_ab = W(r_ab) / W(dp),
+
+    (`tensile_coefficient` gives R), a short-range repulsion that grows where two particles come closer than dp
+    and stops the cubic spline's pairing at large h/dp (coefh 1.8: h = 2.5 dp)."""
+    f = w * inv_w_dp
+    f2 = f * f
+    return (tensile_coefficient(prs_a) + tensile_coefficient(prs_b)) * f2 * f2
+
+
+@wp.func
 def ddt_molteni2009(rho_a: float, rho_b: float, dot_r_gradw: float, r2: float, eta2: float, vol_b: float, delta_h_c0: float):
     """Density diffusion of Molteni & Colagrossi (2009) [kg/(m^3 s)]:
 

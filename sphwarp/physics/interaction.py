@@ -25,7 +25,7 @@ import warp as wp
 from ..core.params import params_struct, vec_types
 from ..kernels.eos import tait_state
 from ..kernels.smoothing import kernel_funcs
-from ..kernels.terms import ddt_fourtakas2019, ddt_molteni2009, viscosity_monaghan1992
+from ..kernels.terms import ddt_fourtakas2019, ddt_molteni2009, tensile_monaghan2000, viscosity_monaghan1992
 from ..core.codes import CODE_EXCLUDED, CODE_FLUID
 from ..neighbors.cell_list import cell_range_func
 
@@ -40,13 +40,14 @@ if os.environ.get("SPHWARP_FAST_MATH") == "1":
 
 
 @functools.lru_cache(maxsize=None)
-def interaction_kernel(dim: int, kernel: str, ddt: str):
-    """Build the interaction kernel for one feature set (memoised)."""
+def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False):
+    """Build the interaction kernel for one feature set (memoised). `tensile` adds Monaghan's (2000)
+    artificial pressure to the momentum equation (`tensile_monaghan2000`); without it no code for it is generated."""
     if ddt not in DDT_MODELS:
         raise ValueError(f"unknown density diffusion '{ddt}' (choose one of {DDT_MODELS})")
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
-    _, grad_factor = kernel_funcs(kernel)
+    w_func, grad_factor = kernel_funcs(kernel)
     neighbor_cell_range = cell_range_func(dim)
     zc = dim - 1  # index of the vertical component
 
@@ -102,7 +103,11 @@ def interaction_kernel(dim: int, kernel: str, ddt: str):
                         if not fluid_b:
                             alpha = p.alpha_bound
                         pi_ab = viscosity_monaghan1992(mu, 0.5 * (c_a + cs[b]), 0.5 * (rho_a + rho_b), alpha)
-                        acc_a -= m_b * (prs_a + prs[b] + pi_ab) * gradw
+                        prs_b = prs[b]
+                        pterm = prs_a + prs_b + pi_ab
+                        if wp.static(tensile):
+                            pterm += tensile_monaghan2000(prs_a, prs_b, w_func(rr * p.inv_h, p.sigma), p.inv_w_dp)
+                        acc_a -= m_b * pterm * gradw
                         if wp.static(ddt == "molteni2009"):
                             if fluid_b:
                                 drho_a += ddt_molteni2009(rho_a, rho_b, dot_r_gradw, r2, p.eta2, m_b / rho_b, p.delta_h_c0)
