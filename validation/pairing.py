@@ -8,6 +8,8 @@ still water: the median, 5th and 1st percentiles of the nearest-neighbour distan
 fraction closer than 0.5 dp and 0.7 dp. An undisturbed lattice gives 1.0 everywhere.
 
     python validation/pairing.py --device cuda:0 --hdp 4 --tmax 10
+    python validation/pairing.py --tank --dp 0.01 --tmax 1   # still tank (configs/hydrostatic.yaml with the
+                                                             # flume's Table 3 physics), cheap on a CPU
 """
 
 from __future__ import annotations
@@ -33,10 +35,16 @@ VARIANTS = {
 }
 
 
-def nn_stats(hdp: float, tmax: float, device, over: dict) -> dict:
-    dp = 0.1 / hdp
-    cfg = load_config(ROOT / "configs" / "flume" / "stokes2_paper.yaml",
-                      {"dp": dp, "tmax": tmax, "output.vtk": False, **over})
+TABLE3 = {"physics.coefh": 1.8, "physics.coefsound": 15.8, "physics.alpha": 3.54e-3, "physics.cfl": 0.176,
+          "physics.density_diffusion": "none"}
+
+
+def nn_stats(dp: float, tmax: float, device, over: dict, tank: bool) -> dict:
+    if tank:
+        cfg = load_config(ROOT / "configs" / "hydrostatic.yaml", {"dp": dp, "tmax": tmax, **TABLE3, **over})
+    else:
+        cfg = load_config(ROOT / "configs" / "flume" / "stokes2_paper.yaml",
+                          {"dp": dp, "tmax": tmax, "output.vtk": False, **over})
     d = derive(cfg)
     solver = Solver(cfg, d, build_scene(cfg, d.b), device=device)
     wall = time.perf_counter()
@@ -48,8 +56,12 @@ def nn_stats(hdp: float, tmax: float, device, over: dict) -> dict:
     snap = solver.snapshot()
     x = snap["x"]
     fluid = snap["code"] == 0
-    depth = cfg.flume.depth
-    sel = fluid & (x[:, 0] >= 1.0) & (x[:, 0] <= 10.0) & (x[:, -1] < depth - 2.0 * d.h)
+    if tank:  # interior: 3h from the walls and the bottom, 2h below the surface
+        lo, hi = np.array(cfg.fluid[0].min), np.array(cfg.fluid[0].max)
+        sel = (fluid & (x[:, 0] >= lo[0] + 3 * d.h) & (x[:, 0] <= hi[0] - 3 * d.h) & (x[:, -1] >= lo[-1] + 3 * d.h)
+               & (x[:, -1] <= hi[-1] - 2 * d.h))
+    else:
+        sel = fluid & (x[:, 0] >= 1.0) & (x[:, 0] <= 10.0) & (x[:, -1] < cfg.flume.depth - 2.0 * d.h)
     tree = cKDTree(x[fluid])
     dist, _ = tree.query(x[sel], k=2)
     nn = dist[:, 1] / dp
@@ -62,13 +74,16 @@ def nn_stats(hdp: float, tmax: float, device, over: dict) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--device", default=None)
-    ap.add_argument("--hdp", type=float, default=4.0)
+    ap.add_argument("--hdp", type=float, default=4.0, help="flume resolution H/dp (dp = 0.1 m / H/dp)")
+    ap.add_argument("--tank", action="store_true", help="the still tank instead of the flume")
+    ap.add_argument("--dp", type=float, default=0.01, help="tank resolution [m] (with --tank)")
     ap.add_argument("--tmax", type=float, default=10.0)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     a = ap.parse_args(argv)
     for name in a.variants:
-        r = nn_stats(a.hdp, a.tmax, a.device, VARIANTS[name])
-        print(json.dumps({"variant": name, "H_dp": a.hdp, **r}), flush=True)
+        dp = a.dp if a.tank else 0.1 / a.hdp
+        r = nn_stats(dp, a.tmax, a.device, VARIANTS[name], a.tank)
+        print(json.dumps({"variant": name, "case": "tank" if a.tank else "flume", "dp": dp, **r}), flush=True)
     return 0
 
 
