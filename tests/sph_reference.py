@@ -8,9 +8,9 @@ from sphwarp.kernels.smoothing import kernel_dwdr_numpy, kernel_w_numpy
 
 
 def interactions_reference(x, v, rho, n_fluid, excluded, *, kind, dim, h, mass, rho0, b, gamma, c0, alpha,
-                           alpha_bound, eta2, gravity, ddt="none", delta=0.0, g=9.81, tensile_dp=None):
-    """`tensile_dp`: the particle spacing dp when Monaghan's (2000) artificial pressure is on (DualSPHysics's
-    constants: R = 0.01 P/rho^2 for P > 0, -0.2 P/rho^2 for P < 0, times (W(r)/W(dp))^4), None when off."""
+                           alpha_bound, eta2, gravity, ddt="none", delta=0.0, g=9.81, tensile=False):
+    """`tensile`: Monaghan's (2000) artificial pressure on, with DualSPHysics's constants: R = 0.01 P/rho^2 for
+    P > 0, -0.2 P/rho^2 for P < 0, times (W(r)/W(h/1.5))^4."""
     n = len(x)
     x = x.astype(np.float64)
     v = v.astype(np.float64)
@@ -18,7 +18,7 @@ def interactions_reference(x, v, rho, n_fluid, excluded, *, kind, dim, h, mass, 
     press = b * ((rho / rho0) ** gamma - 1.0)
     c = c0 * (rho / rho0) ** (0.5 * (gamma - 1.0))
     tens = np.where(press > 0, 0.01, -0.2) * press / rho**2
-    w_dp = kernel_w_numpy(kind, dim, np.array(tensile_dp), h) if tensile_dp is not None else None
+    w_deltap = kernel_w_numpy(kind, dim, np.array(h / 1.5), h)
     acc = np.zeros((n, dim))
     drho = np.zeros(n)
     visc_max = 0.0
@@ -46,8 +46,8 @@ def interactions_reference(x, v, rho, n_fluid, excluded, *, kind, dim, h, mass, 
                 al = alpha if fb else alpha_bound
                 pi = -al * 0.5 * (c[a] + c[bb]) * mu / (0.5 * (rho[a] + rho[bb])) if dvr < 0 else 0.0
                 pterm = press[a] / rho[a] ** 2 + press[bb] / rho[bb] ** 2 + pi
-                if tensile_dp is not None:
-                    pterm += (tens[a] + tens[bb]) * (kernel_w_numpy(kind, dim, np.array(rr), h) / w_dp) ** 4
+                if tensile:
+                    pterm += (tens[a] + tens[bb]) * (kernel_w_numpy(kind, dim, np.array(rr), h) / w_deltap) ** 4
                 acc[a] -= mass * pterm * gradw
                 if ddt != "none" and fb:
                     diff = rho[bb] - rho[a]

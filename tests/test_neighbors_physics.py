@@ -95,7 +95,7 @@ def test_interactions_match_reference(dim, kernel, ddt, tensile, device):
         x, v, rho, sc.n_fluid, excl, kind=kernel, dim=dim, h=d.h, mass=d.mass_fluid, rho0=ph.rho0, b=d.b,
         gamma=ph.gamma, c0=d.c0, alpha=ph.alpha, alpha_bound=ph.alpha * ph.visco_bound_factor, eta2=d.eta2,
         gravity=grav, ddt=ddt, delta=ph.delta, g=d.g,
-        tensile_dp=cfg.dp if (tensile if tensile is not None else kernel == "cubic") else None)
+        tensile=tensile if tensile is not None else kernel == "cubic")
     got_acc, got_drho, terms = got["acc"], got["drho"], got["dt_terms"]
     np.testing.assert_allclose(got_acc, acc, rtol=0, atol=1e-4 * np.abs(acc).max())
     np.testing.assert_allclose(got_drho, drho, rtol=0, atol=1e-4 * np.abs(drho).max())

@@ -66,7 +66,7 @@ class Physics(_Strict):
         None,
         description="Monaghan (2000) artificial pressure against particle pairing and tensile instability, "
                     "with DualSPHysics's constants (0.01 P/rho^2 for P > 0, 0.2 |P|/rho^2 for P < 0, times "
-                    "(W(r)/W(dp))^4); default (null): on with the cubic spline, as DualSPHysics always applies "
+                    "(W(r)/W(h/1.5))^4); default (null): on with the cubic spline, as DualSPHysics always applies "
                     "it there, off with Wendland",
     )
     density_diffusion: Literal["none", "molteni2009", "fourtakas2019"] = Field(

@@ -80,7 +80,9 @@ class Model:
         p.inv_h = 1.0 / d.h
         p.support2 = d.support**2
         p.sigma = kernel_sigma(ph.kernel, dim, d.h)
-        p.inv_w_dp = 1.0 / float(kernel_w_numpy(ph.kernel, dim, np.array(cfg.dp), d.h))
+        # Monaghan (2000) normalises by W at the spacing Delta p; DualSPHysics takes Delta p = h / 1.5 (his
+        # recommended h = 1.5 Delta p), whatever dp is.
+        p.inv_w_deltap = 1.0 / float(kernel_w_numpy(ph.kernel, dim, np.array(d.h / 1.5), d.h))
         p.eta2 = d.eta2
         p.mass_fluid = d.mass_fluid
         p.mass_bound = d.mass_boundary

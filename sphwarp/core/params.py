@@ -32,7 +32,7 @@ def params_struct(dim: int):
         inv_h: float             # 1 / h [1/m]
         support2: float          # (2h)^2 [m^2]
         sigma: float             # kernel normalisation [1/m^dim]
-        inv_w_dp: float          # 1 / W(dp) [m^dim] (tensile correction)
+        inv_w_deltap: float      # 1 / W(h / 1.5) [m^dim] (tensile correction, DualSPHysics's Delta p)
         eta2: float              # viscous regularisation eta^2 [m^2]
         mass_fluid: float        # [kg]
         mass_bound: float        # [kg]

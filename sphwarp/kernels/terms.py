@@ -30,16 +30,17 @@ def tensile_coefficient(prs: float):
 
 
 @wp.func
-def tensile_monaghan2000(prs_a: float, prs_b: float, w: float, inv_w_dp: float):
+def tensile_monaghan2000(prs_a: float, prs_b: float, w: float, inv_w_deltap: float):
     """Artificial pressure of Monaghan (2000), "SPH without a tensile instability", J. Comput. Phys. 159,
     290-311, in the form DualSPHysics applies with the cubic spline: the pressure term P_a/rho_a^2 + P_b/rho_b^2
     of the momentum equation gains
 
-        (R_a + R_b) f_ab^4,   f_ab = W(r_ab) / W(dp),
+        (R_a + R_b) f_ab^4,   f_ab = W(r_ab) / W(Delta p),   Delta p = h / 1.5
 
-    (`tensile_coefficient` gives R), a short-range repulsion that grows where two particles come closer than dp
-    and stops the cubic spline's pairing at large h/dp (coefh 1.8: h = 2.5 dp)."""
-    f = w * inv_w_dp
+    (`tensile_coefficient` gives R; Delta p is Monaghan's recommended spacing for h = 1.5 Delta p, which
+    DualSPHysics uses whatever dp is), a short-range repulsion that grows as two particles approach and
+    counters the cubic spline's pairing."""
+    f = w * inv_w_deltap
     f2 = f * f
     return (tensile_coefficient(prs_a) + tensile_coefficient(prs_b)) * f2 * f2
 

@@ -106,7 +106,7 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False):
                         prs_b = prs[b]
                         pterm = prs_a + prs_b + pi_ab
                         if wp.static(tensile):
-                            pterm += tensile_monaghan2000(prs_a, prs_b, w_func(rr * p.inv_h, p.sigma), p.inv_w_dp)
+                            pterm += tensile_monaghan2000(prs_a, prs_b, w_func(rr * p.inv_h, p.sigma), p.inv_w_deltap)
                         acc_a -= m_b * pterm * gradw
                         if wp.static(ddt == "molteni2009"):
                             if fluid_b:
