@@ -1,0 +1,61 @@
+"""Pairing of particles at the paper's smoothing length (coefh 1.8: h = 2.55 dp in 2D), in a still tank.
+
+Reference: the pairing instability (Dehnen & Aly 2012, MNRAS 425, 1068; Price 2012, J. Comput. Phys. 231,
+759): a kernel whose Fourier transform goes negative, as the cubic spline's does, lets particles pair once
+the nearest neighbours lie inside the maximum of |dW/dr| (q < 2/3 for the cubic; here q = 1/2.55 = 0.39);
+Wendland C2 has a non-negative transform and is stable against pairing at any h. A tank at rest is the
+cleanest place to see it: the undisturbed lattice has every nearest-neighbour distance equal to dp.
+validation/pairing.py gives the same numbers at finer dp (dp 0.01: cubic median 0.18 dp, with DualSPHysics's
+tensile correction 0.63 dp, Wendland 0.999 dp).
+"""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from sphwarp.api import Solver, build_scene, derive, load_config
+
+from conftest import ROOT
+
+TABLE3 = {"physics.coefh": 1.8, "physics.coefsound": 15.8, "physics.alpha": 3.54e-3, "physics.cfl": 0.176,
+          "physics.density_diffusion": "none"}
+
+
+def _nearest_over_dp(kernel: str, device, tensile=None) -> np.ndarray:
+    """Nearest-neighbour distance / dp of the interior fluid (3h from walls and bottom, 2h below the surface)
+    of configs/hydrostatic.yaml at dp 0.02 after 0.5 s (~2000 steps) with the paper's Table 3 physics."""
+    cfg = load_config(ROOT / "configs" / "hydrostatic.yaml",
+                      {"dp": 0.02, "tmax": 0.5, **TABLE3, "physics.kernel": kernel,
+                       "physics.tensile_correction": tensile})
+    d = derive(cfg)
+    solver = Solver(cfg, d, build_scene(cfg, d.b), device=device)
+    t = 0.0
+    while t < cfg.tmax:
+        solver.advance(100)
+        t, _, _ = solver.clock()
+    snap = solver.snapshot()
+    x, fluid = snap["x"], snap["code"] == 0
+    lo, hi, h = np.array(cfg.fluid[0].min), np.array(cfg.fluid[0].max), d.h
+    sel = (fluid & (x[:, 0] >= lo[0] + 3 * h) & (x[:, 0] <= hi[0] - 3 * h) & (x[:, -1] >= lo[-1] + 3 * h)
+           & (x[:, -1] <= hi[-1] - 2 * h))
+    assert sel.sum() > 300
+    dist, _ = cKDTree(x[fluid]).query(x[sel], k=2)
+    return dist[:, 1] / cfg.dp
+
+
+def test_wendland_keeps_the_lattice(device):
+    """Wendland C2 at h = 2.55 dp: no pair closer than 0.7 dp and the median spacing within 5 % of dp
+    (hydrostatic compression shortens vertical spacings by ~1.4 % at the bottom: rho0 g d / (2 B))."""
+    nn = _nearest_over_dp("wendland", device)
+    assert np.median(nn) > 0.95
+    assert np.mean(nn < 0.7) == 0.0
+
+
+@pytest.mark.parametrize("tensile", [False, True])
+def test_cubic_spline_pairs_at_coefh_1_8(device, tensile):
+    """The cubic spline at h = 2.55 dp pairs, with or without DualSPHysics's tensile correction (which only
+    slows it): most interior particles get a neighbour closer than 0.7 dp within 0.5 s. Reproducing the known
+    instability is the check; were it to vanish, the cubic's formulation would have changed."""
+    nn = _nearest_over_dp("cubic", device, tensile)
+    assert np.mean(nn < 0.7) > 0.5
+    assert np.median(nn) < 0.7
