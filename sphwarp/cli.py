@@ -130,6 +130,9 @@ def _validate(cfg, as_json: bool) -> int:
         ("particle-steps", f"{cost['particle_steps_estimate']:.3e}"),
         ("wall time (estimate)", ", ".join(f"{k} ~{_fmt_s(v)}" for k, v in cost["wall_time_estimate_s"].items())),
     ]
+    from .config.derived import physics_warnings
+
+    rows += [("warning", w) for w in physics_warnings(cfg, d)]
     if cfg.flume is not None:
         from .cases.flume import FlumeCase
         from .waves import check_validity
@@ -173,6 +176,10 @@ def _run(cfg, args) -> int:
     if not args.quiet:
         print(f"sphwarp: {cfg.name}: {sim.scene.n_fluid} fluid + {sim.scene.n_boundary} boundary particles "
               f"on {sim.device}, tmax {cfg.tmax} s -> {out}", file=sys.stderr)
+        from .config.derived import physics_warnings
+
+        for w in physics_warnings(cfg, sim.derived):
+            print(f"warning: {w}", file=sys.stderr)
     try:
         if args.overwrite:
             clear_run_folder(out)

@@ -21,7 +21,7 @@ import warp as wp
 import yaml
 
 from .cases import make_case
-from .config.derived import derive, estimate_cost
+from .config.derived import derive, estimate_cost, physics_warnings
 from .config.loader import load_config
 from .config.schema import Config
 from .geometry.scene import build_scene
@@ -177,6 +177,7 @@ class Simulation:
         try:
             self.solver = solver = Solver(cfg, d, sc, device=self.device)
             summary["features"] = dataclasses.asdict(solver.model.features)  # what the kernels were built with
+            summary["warnings"] = physics_warnings(cfg, d)
             observers = [diag]
             if series is not None:
                 observers.append(Frames(cfg.output.frame_interval, series, cfg.dim, sc.types, cfg.physics.rho0, d.b,

@@ -71,3 +71,19 @@ def estimate_cost(cfg: Config, d: Derived, particles: int) -> dict:
         "particle_steps_estimate": ps,
         "wall_time_estimate_s": {k: ps / v for k, v in THROUGHPUT_ESTIMATE.items()},
     }
+
+
+def physics_warnings(cfg: Config, d: Derived) -> list[str]:
+    """Settings that run but are known to hurt accuracy, each as one line with the way out.
+
+    * Cubic spline with h / dp > 1.5: the nearest neighbours (at dp) lie inside the maximum of |dW/dr|
+      (q < 2/3), where the cubic spline is unstable to pairing (Dehnen & Aly 2012; Price 2012); measured in
+      benchmarks/RESULTS.md: at coefh 1.8 (h = 2.55 dp) a still tank's median neighbour distance falls to
+      0.63 dp even with the tensile correction, and the flume's wavelength comes out 6-7 % long."""
+    out = []
+    ratio = d.h / cfg.dp
+    if cfg.physics.kernel == "cubic" and ratio > 1.5:
+        out.append(f"cubic spline with h = {ratio:.2f} dp (coefh {cfg.physics.coefh}): past its pairing limit "
+                   f"h <= 1.5 dp, particles pair and the effective resolution drops; use physics.kernel=wendland "
+                   f"or coefh <= {1.5 / math.sqrt(cfg.dim):.2f}")
+    return out
