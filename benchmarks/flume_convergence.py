@@ -1,6 +1,7 @@
 """Speed against error on the paper's flume: the calibration wave at several resolutions H/dp.
 
     python benchmarks/flume_convergence.py [--device cuda:0] [--hdp 4 6 8 10.204] [--tmax T] [--json OUT]
+        [--set physics.kernel=wendland ...]
 
 Runs `configs/flume/stokes2_paper.yaml` (Table 3 parameters, 2nd-order Stokes wave H = 0.1 m,
 L = 2 m, d = 1.2 m) with dp = H / (H/dp), ParaView frames off, and tabulates particles, steps, wall
@@ -22,8 +23,8 @@ from sphwarp.api import run_case  # noqa: E402
 CONFIG = ROOT / "configs" / "flume" / "stokes2_paper.yaml"
 
 
-def run(hdp: float, device, out: Path, tmax: float | None) -> dict:
-    over = {"dp": 0.1 / hdp, "output.vtk": False, "output.progress": False}
+def run(hdp: float, device, out: Path, tmax: float | None, extra: dict | None = None) -> dict:
+    over = {"dp": 0.1 / hdp, "output.vtk": False, "output.progress": False, **(extra or {})}
     if tmax is not None:
         over["tmax"] = tmax
     s = run_case(CONFIG, out / f"hdp_{hdp:g}", overrides=over, device=device, quiet=True)
@@ -33,7 +34,7 @@ def run(hdp: float, device, out: Path, tmax: float | None) -> dict:
             "wall_time_s": s["wall_time_s"], "particle_steps_per_s": s["throughput_particle_steps_per_s"],
             "F_S": m.get("F_S"), "F_T": m.get("F_T"), "H_1L": m.get("wave_height_at_1L"),
             "H_3L": m.get("wave_height_at_3L"), "H_5L": m.get("wave_height_at_5L"), "device": s["device_name"],
-            "windows": m.get("windows")}
+            "windows": m.get("windows"), "overrides": extra or {}, "features": s.get("features")}
 
 
 def fmt(v, spec):
@@ -47,10 +48,18 @@ def main(argv=None) -> int:
     ap.add_argument("--tmax", type=float, default=None, help="override the simulated time [s]")
     ap.add_argument("--out", default="runs/flume_convergence")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="override of the config for every run (repeatable), e.g. physics.kernel=wendland")
     args = ap.parse_args(argv)
+    extra = {}
+    for item in args.set:
+        if "=" not in item:
+            ap.error(f"--set {item}: expected KEY.PATH=VALUE, e.g. --set physics.kernel=wendland")
+        key, value = item.split("=", 1)
+        extra[key.strip()] = value
     rows = []
     for hdp in args.hdp:
-        r = run(hdp, args.device, Path(args.out), args.tmax)
+        r = run(hdp, args.device, Path(args.out), args.tmax, extra)
         rows.append(r)
         print(json.dumps(r), flush=True)
         if args.json:  # after every row: a time limit still leaves the finished ones
