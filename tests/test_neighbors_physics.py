@@ -44,8 +44,9 @@ def _config(dim, kernel="cubic", ddt="none", tensile=None):
         cfg = base_tank(dim=3, dp=0.05, domain={"min": [-0.2, -0.2, -0.2], "max": [0.45, 0.3, 0.45]},
                         fluid=[{"min": [0, 0, 0], "max": [0.25, 0.15, 0.2]}],
                         boundaries=[{"type": "tank", "min": [0, 0, 0], "max": [0.25, 0.15, 0.3], "layers": 2}])
-    cfg["physics"] = {"kernel": kernel, "density_diffusion": ddt, "alpha": 0.05, "visco_bound_factor": 2.0,
-                      "tensile_correction": tensile}
+    cfg["physics"] = {"kernel": kernel, "density_diffusion": ddt, "alpha": 0.05, "visco_bound_factor": 2.0}
+    if tensile is not None:
+        cfg["physics"]["tensile_correction"] = tensile
     return cfg
 
 
@@ -75,7 +76,7 @@ def test_cell_list_matches_brute_force(dim, device):
     assert np.all(got[excl] == 0)
 
 
-@pytest.mark.parametrize("dim,kernel,ddt,tensile", [(2, "cubic", "none", None), (2, "cubic", "none", False),
+@pytest.mark.parametrize("dim,kernel,ddt,tensile", [(2, "cubic", "none", None), (2, "cubic", "none", True),
                                                     (2, "wendland", "molteni2009", None),
                                                     (2, "wendland", "none", True),
                                                     (2, "cubic", "fourtakas2019", None), (3, "wendland", "none", None),
@@ -83,7 +84,7 @@ def test_cell_list_matches_brute_force(dim, device):
 def test_interactions_match_reference(dim, kernel, ddt, tensile, device):
     """acc, drho/dt and the dt terms of the Warp kernel equal the O(n^2) NumPy reference.
 
-    The tensile correction is on by default with the cubic spline (tensile None), off with Wendland.
+    The tensile correction is off by default (tensile None) and computed when asked for (True).
     Tolerance: float32 sums of ~50 terms with cancellation, so 1e-4 of the largest magnitude."""
     rng = np.random.default_rng(2)
     cfg, d, sc, solver = _solver(_config(dim, kernel, ddt, tensile), device)
@@ -95,7 +96,7 @@ def test_interactions_match_reference(dim, kernel, ddt, tensile, device):
         x, v, rho, sc.n_fluid, excl, kind=kernel, dim=dim, h=d.h, mass=d.mass_fluid, rho0=ph.rho0, b=d.b,
         gamma=ph.gamma, c0=d.c0, alpha=ph.alpha, alpha_bound=ph.alpha * ph.visco_bound_factor, eta2=d.eta2,
         gravity=grav, ddt=ddt, delta=ph.delta, g=d.g,
-        tensile=tensile if tensile is not None else kernel == "cubic")
+        tensile=bool(tensile))
     got_acc, got_drho, terms = got["acc"], got["drho"], got["dt_terms"]
     np.testing.assert_allclose(got_acc, acc, rtol=0, atol=1e-4 * np.abs(acc).max())
     np.testing.assert_allclose(got_drho, drho, rtol=0, atol=1e-4 * np.abs(drho).max())

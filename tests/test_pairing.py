@@ -24,9 +24,10 @@ TABLE3 = {"physics.coefh": 1.8, "physics.coefsound": 15.8, "physics.alpha": 3.54
 def _nearest_over_dp(kernel: str, device, tensile=None) -> np.ndarray:
     """Nearest-neighbour distance / dp of the interior fluid (3h from walls and bottom, 2h below the surface)
     of configs/hydrostatic.yaml at dp 0.02 after 0.5 s (~2000 steps) with the paper's Table 3 physics."""
-    cfg = load_config(ROOT / "configs" / "hydrostatic.yaml",
-                      {"dp": 0.02, "tmax": 0.5, **TABLE3, "physics.kernel": kernel,
-                       "physics.tensile_correction": tensile})
+    over = {"dp": 0.02, "tmax": 0.5, **TABLE3, "physics.kernel": kernel}
+    if tensile is not None:
+        over["physics.tensile_correction"] = tensile
+    cfg = load_config(ROOT / "configs" / "hydrostatic.yaml", over)
     d = derive(cfg)
     solver = Solver(cfg, d, build_scene(cfg, d.b), device=device)
     t = 0.0

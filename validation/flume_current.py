@@ -50,8 +50,8 @@ def main(argv=None):
     ap.add_argument("--alpha", type=float, default=3.54e-3)
     ap.add_argument("--cfl", type=float, default=0.3)
     ap.add_argument("--generation", default="madsen2")
-    ap.add_argument("--tensile", choices=["auto", "on", "off"], default="auto",
-                    help="Monaghan (2000) tensile correction: auto = on with the cubic spline (DualSPHysics)")
+    ap.add_argument("--tensile", choices=["on", "off"], default="off",
+                    help="Monaghan (2000) tensile correction as DualSPHysics applies it (physics.tensile_correction)")
     a = ap.parse_args(argv)
     cfg = load_config({
         "name": "flume_current", "case": "flume", "dim": 2, "dp": a.dp, "tmax": a.tmax,
@@ -59,7 +59,7 @@ def main(argv=None):
                   "damping": {"x_start": a.length - a.damp, "x_end": a.length, "beta_max": 10.0}},
         "wave": {"H": a.H, "T": a.T, "theory": "stokes2", "generation": a.generation, "ramp_periods": 2.0},
         "physics": {"kernel": a.kernel, "coefh": a.coefh, "coefsound": a.coefsound, "alpha": a.alpha, "cfl": a.cfl,
-                    "tensile_correction": {"auto": None, "on": True, "off": False}[a.tensile]},
+                    "tensile_correction": a.tensile == "on"},
         "gauges": {"height_spacing": None},
         "output": {"frame_interval": 0.0, "plot": False, "progress": False},
     })

@@ -62,12 +62,12 @@ class Physics(_Strict):
         1.0, ge=0.0, le=10.0,
         description="multiplier of alpha for fluid–boundary pairs [-] (DualSPHysics ViscoBoundFactor)",
     )
-    tensile_correction: Optional[bool] = Field(
-        None,
-        description="Monaghan (2000) artificial pressure against particle pairing and tensile instability, "
-                    "with DualSPHysics's constants (0.01 P/rho^2 for P > 0, 0.2 |P|/rho^2 for P < 0, times "
-                    "(W(r)/W(h/1.5))^4); default (null): on with the cubic spline, as DualSPHysics always applies "
-                    "it there, off with Wendland",
+    tensile_correction: bool = Field(
+        False,
+        description="Monaghan (2000) artificial pressure as DualSPHysics applies it to the cubic spline "
+                    "(0.01 P/rho^2 for P > 0, 0.2 |P|/rho^2 for P < 0, times (W(r)/W(h/1.5))^4); off by default: "
+                    "it slows the cubic's pairing in a still tank but wrecks a progressive wave at coefh 1.8 "
+                    "(benchmarks/RESULTS.md, Session 3)",
     )
     density_diffusion: Literal["none", "molteni2009", "fourtakas2019"] = Field(
         "none", description="density-diffusion term: none, Molteni & Colagrossi 2009, or Fourtakas et al. 2019"

@@ -27,11 +27,9 @@ class Features:
 
 
 def tensile_correction_on(physics) -> bool:
-    """Whether a run uses Monaghan's (2000) artificial pressure: `physics.tensile_correction`, or by
-    default on with the cubic spline (DualSPHysics applies it to every cubic-spline run) and off with Wendland."""
-    if physics.tensile_correction is not None:
-        return bool(physics.tensile_correction)
-    return physics.kernel == "cubic"
+    """Whether a run uses Monaghan's (2000) artificial pressure (`physics.tensile_correction`, off by default;
+    DualSPHysics always applies it to the cubic spline, but measured here it hurts waves: RESULTS.md)."""
+    return bool(physics.tensile_correction)
 
 
 class Model:
