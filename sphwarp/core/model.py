@@ -26,12 +26,6 @@ class Features:
     damping: bool
 
 
-def tensile_correction_on(physics) -> bool:
-    """Whether a run uses Monaghan's (2000) artificial pressure (`physics.tensile_correction`, off by default;
-    DualSPHysics always applies it to the cubic spline, but measured here it hurts waves: RESULTS.md)."""
-    return bool(physics.tensile_correction)
-
-
 class Model:
     """Static data: the parameter struct, moving-boundary references and motion tables."""
 
@@ -39,7 +33,7 @@ class Model:
         self.device = wp.get_device(device)
         damping = cfg.flume.damping if cfg.flume is not None else None
         self.features = Features(cfg.dim, cfg.physics.kernel, cfg.physics.density_diffusion,
-                                 tensile_correction_on(cfg.physics),
+                                 cfg.physics.tensile_correction,
                                  bool(np.any(scene.types == TYPE_MOVING)), damping is not None)
         self.particle_count = len(scene.types)
         self.fluid_count = scene.n_fluid
