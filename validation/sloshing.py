@@ -93,23 +93,28 @@ def build(args):
     return cfg, D, s
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--dp", type=float, default=0.02)
-    ap.add_argument("--length", type=float, default=1.0)
-    ap.add_argument("--depth", type=float, default=0.5)
+def add_tank_args(ap, *, dp=0.02, length=1.0, depth=0.5, coefsound=15.8, periods=4.5, mode=1):
+    """The tank and SPH options that `build(args)` reads (shared with sloshing_damping.py)."""
+    ap.add_argument("--dp", type=float, default=dp)
+    ap.add_argument("--length", type=float, default=length)
+    ap.add_argument("--depth", type=float, default=depth)
     ap.add_argument("--amplitude", type=float, default=0.04)
     ap.add_argument("--kernel", default="cubic")
     ap.add_argument("--coefh", type=float, default=1.8)
-    ap.add_argument("--coefsound", type=float, default=15.8)
+    ap.add_argument("--coefsound", type=float, default=coefsound)
     ap.add_argument("--alpha", type=float, default=3.54e-3)
     ap.add_argument("--cfl", type=float, default=0.2)
     ap.add_argument("--ddt", default="none")
     ap.add_argument("--layers", type=int, default=3)
-    ap.add_argument("--periods", type=float, default=4.5)
-    ap.add_argument("--mode", type=int, default=1, help="sloshing mode n: k = n pi / length")
-    ap.add_argument("--save", default=None, help="write the time series to this .npz")
+    ap.add_argument("--periods", type=float, default=periods)
+    ap.add_argument("--mode", type=int, default=mode, help="sloshing mode n: k = n pi / length")
     ap.add_argument("--flat-top", action="store_true", help="hydrostatic density under the highest point")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_tank_args(ap)
+    ap.add_argument("--save", default=None, help="write the time series to this .npz")
     args = ap.parse_args(argv)
     T = theory_period(args.length, args.depth, mode=args.mode)
     args.tmax = args.periods * T + 0.1

@@ -47,7 +47,7 @@ from scipy.spatial import cKDTree
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from sloshing import build, theory_period
+from sloshing import add_tank_args, build, theory_period
 
 from sphwarp.api import build_scene
 from sphwarp.core.codes import CODE_EXCLUDED as CODE_EXCLUDED_
@@ -249,24 +249,11 @@ def bl_gamma(nu, w, k, d, L):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--dp", type=float, default=0.04)
-    ap.add_argument("--length", type=float, default=4.0)
-    ap.add_argument("--depth", type=float, default=1.0)
-    ap.add_argument("--amplitude", type=float, default=0.04)
-    ap.add_argument("--kernel", default="cubic")
-    ap.add_argument("--coefh", type=float, default=1.8)
-    ap.add_argument("--coefsound", type=float, default=10.0)
-    ap.add_argument("--alpha", type=float, default=3.54e-3)
-    ap.add_argument("--cfl", type=float, default=0.2)
-    ap.add_argument("--ddt", default="none")
-    ap.add_argument("--layers", type=int, default=3)
-    ap.add_argument("--periods", type=float, default=6.0)
-    ap.add_argument("--mode", type=int, default=4)
+    add_tank_args(ap, dp=0.04, length=4.0, depth=1.0, coefsound=10.0, periods=6.0, mode=4)
     ap.add_argument("--every", type=int, default=10, help="steps between samples")
     ap.add_argument("--skip", type=float, default=0.5, help="periods left out of the fits at the start")
     ap.add_argument("--state-every", type=int, default=10, help="samples between stored states (viscous-term check)")
     ap.add_argument("--save", default=None, help="write the time series to this .npz")
-    ap.add_argument("--flat-top", action="store_true")
     args = ap.parse_args(argv)
     Lt, d, dp, a = args.length, args.depth, args.dp, args.amplitude
     T = theory_period(Lt, d, mode=args.mode)
