@@ -31,7 +31,7 @@ def run(hdp: float, device, out: Path, tmax: float | None, extra: dict | None = 
     m = s.get("metrics", {})
     return {"H_dp": hdp, "dp": 0.1 / hdp, "particles": s["particles_fluid"] + s["particles_boundary"],
             "status": s["status"], "reason": s["reason"], "steps": s["steps"], "sim_time": s["sim_time"],
-            "wall_time_s": s["wall_time_s"], "particle_steps_per_s": s["throughput_particle_steps_per_s"],
+            "wall_time_s": s["wall_time_s"], "wall_time_split_s": s.get("wall_time_split_s"), "particle_steps_per_s": s["throughput_particle_steps_per_s"],
             "F_S": m.get("F_S"), "F_T": m.get("F_T"), "H_1L": m.get("wave_height_at_1L"),
             "H_3L": m.get("wave_height_at_3L"), "H_5L": m.get("wave_height_at_5L"), "device": s["device_name"],
             "windows": m.get("windows"), "overrides": extra or {}, "features": s.get("features")}

@@ -59,9 +59,9 @@ def tank_config(particles: int, length: float = 4.0, depth: float = 1.0) -> dict
     }
 
 
-def flume_config(dp: float):
-    """The paper's flume at spacing dp [m], output off."""
-    return load_config(FLUME, {"dp": dp, **OUTPUT_OFF})
+def flume_config(dp: float, kernel: str | None = None):
+    """The paper's flume at spacing dp [m], output off; `kernel` replaces the config's (cubic)."""
+    return load_config(FLUME, {"dp": dp, **OUTPUT_OFF, **({"physics.kernel": kernel} if kernel else {})})
 
 
 def build_solver(cfg, device) -> Solver:
@@ -130,7 +130,7 @@ def measure(case: str, cfg, device, seconds: float, repeat: int, profile_steps: 
     rate = statistics.median(rates)
     nbytes = device_bytes(solver)
     row = {
-        "case": case, "dp": cfg.dp, "particles": n, "fluid": n_fluid, "steps": steps, "windows": len(walls),
+        "case": case, "kernel": cfg.physics.kernel, "dp": cfg.dp, "particles": n, "fluid": n_fluid, "steps": steps, "windows": len(walls),
         "wall_s": walls, "steps_per_s_windows": rates, "steps_per_s": rate,
         "spread": (max(rates) - min(rates)) / rate, "particle_steps_per_s": n * rate,
         "interactions_per_step": 2 * pairs, "interactions_per_s": 2 * pairs * rate, "neighbors_mean": pairs / n,
@@ -174,6 +174,8 @@ def main(argv=None) -> int:
                     help="default: tank where --sizes is given (the issue-2 command lines), else flume")
     ap.add_argument("--dp", type=float, nargs="+", default=[0.02, 0.0098, 0.004], help="flume spacings [m]")
     ap.add_argument("--sizes", type=int, nargs="+", default=None, help="tank particle counts [50 k, 200 k, 1 M]")
+    ap.add_argument("--kernel", choices=["cubic", "wendland"], default=None,
+                    help="smoothing kernel of the flume (default: the config's, cubic, as the DualSPHysics reference)")
     ap.add_argument("--seconds", type=float, default=3.0, help="length of each timed window [s]")
     ap.add_argument("--repeat", type=int, default=2, help="timed windows per size (run-to-run spread)")
     ap.add_argument("--profile", action="store_true", help="per-kernel profile of every size (profile_step.py)")
@@ -183,7 +185,7 @@ def main(argv=None) -> int:
     device = resolve_device(args.device)
     case = args.case or ("tank" if args.sizes else "flume")
     if case == "flume":
-        configs = [flume_config(dp) for dp in args.dp]
+        configs = [flume_config(dp, args.kernel) for dp in args.dp]
     else:
         configs = [load_config(tank_config(n)) for n in args.sizes or [50_000, 200_000, 1_000_000]]
     rows = []

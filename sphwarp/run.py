@@ -170,6 +170,9 @@ class Simulation:
 
             series = ParticleSeries(self.out)
         wall0 = time.perf_counter()
+        # where the wall time went: building (scene on the device, kernels compiled), the steps themselves
+        # (enqueued and waited for at each chunk's clock read) and the observers (gauges, diagnostics, frames)
+        split = {"setup": 0.0, "stepping": 0.0, "observers": 0.0}
         status, reason = "completed", ""
         progress = None
         observers: list[Observer] = []
@@ -191,9 +194,11 @@ class Simulation:
             t, steps, dt = 0.0, 0, d.dt_cv0
             chunk = 1
             last_flush = time.perf_counter()
+            split["setup"] = last_flush - wall0
             while True:
                 due = [o for o in observers if t >= o.next_time - 1e-12]
                 if due:
+                    obs0 = time.perf_counter()
                     view = View(solver)
                     for o in due:
                         o.fire(t, steps, dt, view)
@@ -210,6 +215,7 @@ class Simulation:
                                   f"above the limit of {cfg.stability.max_excluded_fraction:.2%}: {causes} "
                                   f"(valid density [{cfg.stability.rho_min}, {cfg.stability.rho_max}] kg/m^3)")
                         break
+                    split["observers"] += time.perf_counter() - obs0
                 if t >= cfg.tmax - 1e-12:
                     break
                 limit = cfg.stability.wall_time_limit
@@ -228,6 +234,7 @@ class Simulation:
                 solver.advance(n)
                 t_prev = t
                 t, steps, dt = solver.clock()
+                split["stepping"] += time.perf_counter() - wall_last
                 rate = n / max(time.perf_counter() - wall_last, 1e-6)  # steps per second of wall time
                 chunk = int(max(1, min(5000, 0.25 * rate)))              # ~0.25 s of work per chunk
                 if progress is not None:
@@ -259,7 +266,8 @@ class Simulation:
                 reason = reason or f"could not read the final state: {exc}"
         if h5 is not None:
             h5.close()
-        summary.update(status=status, reason=reason, wall_time_s=wall,
+        split["other"] = max(wall - sum(split.values()), 0.0)
+        summary.update(status=status, reason=reason, wall_time_s=wall, wall_time_split_s=split,
                        next_step=next_step(status, reason, summary.get("exclusion_causes")))
         summary["throughput_particle_steps_per_s"] = summary["steps"] * len(sc.types) / max(wall, 1e-9)
         try:

@@ -94,6 +94,17 @@ def test_objectives_on_synthetic_signals():
         fs, _ = case.f_s()
         ft, _ = case.f_t()
         assert fs == pytest.approx(expect, abs=1e-9) and ft == pytest.approx(expect, abs=1e-9)
+    # a wave in antiphase scores 2 (its error is twice the wave); a quarter period off, sqrt(2)
+    for shift, expect in [(0.5, 2.0), (0.25, np.sqrt(2.0))]:
+        case.series = {"x_bar": (list(t), list(case.theory(case.windows.x_bar, t + shift * case.T, order=2)))}
+        assert case.f_t(order=2)[0] == pytest.approx(expect, rel=0.02)  # 2 %: the 2nd harmonic shifts differently
+    # a signal that IS the third-order wave scores 0 against order 3 and > 0 against Eq. 1 (the metrics carry both)
+    case.series = {"x_bar": (list(t), list(case.theory(case.windows.x_bar, t, order=3)))}
+    case.profiles = [(10.0, case.theory(case.profile_x, 10.0, order=3))]
+    by = case.metrics()["by_theory"]
+    assert by["stokes3"]["F_S"] == pytest.approx(0.0, abs=1e-12) and by["stokes3"]["F_T"] == pytest.approx(0.0, abs=1e-12)
+    assert by["stokes2"]["F_S"] > 0.02 and by["stokes2"]["F_T"] > 0.02  # the orders differ (~0.04-0.06 here)
+    assert case.metrics()["F_S"] == by["stokes2"]["F_S"]  # the config's theory (stokes2) is the objective
     # default windows follow the group velocity
     case2 = FlumeCase(*_flume_cfg())
     w = case2.windows

@@ -8,7 +8,7 @@ calls it a root mean square of relative errors without fixing eta_bar or the win
 
 with eta the Stokes theory (2nd order, Eq. 1, or 3rd order) of the generated wave, in phase with the
 piston (X = S/2 sin(omega t + delta) radiates eta = H/2 cos(kx - omega t - delta)). Both are 0 for a
-perfect wave, 1 for still water and about 1.4 for a wave in antiphase; they measure amplitude and
+perfect wave, 1 for still water and 2 for a wave in antiphase (sqrt 2 a quarter period off); they measure amplitude and
 phase errors together.
 
 Default windows, from the group velocity c_g of the wave (the front of the wave train travels at c_g
@@ -34,7 +34,7 @@ import numpy as np
 
 from ..geometry.flume import flume_layout
 from ..observers import Observer, next_multiple
-from ..waves import group_velocity, stokes2_elevation, stokes3_elevation, ursell_number, wavelength
+from ..waves import group_velocity, relative_rms, stokes2_elevation, stokes3_elevation, ursell_number, wavelength
 from .base import Case
 
 
@@ -69,10 +69,12 @@ class FlumeCase(Case):
         self.profile_x = np.zeros(0)
 
     # ------------------------------------------------------------------------------------------
-    def theory(self, x, t):
-        """Stokes elevation of the generated wave at x [m], t [s] (broadcast)."""
+    def theory(self, x, t, order=None):
+        """Stokes elevation of the generated wave at x [m], t [s] (broadcast); `order` 2 or 3 overrides the
+        config's `wave.theory`."""
         w = self.cfg.wave
-        f = stokes3_elevation if w.theory == "stokes3" else stokes2_elevation
+        order = order or (3 if w.theory == "stokes3" else 2)
+        f = stokes3_elevation if order == 3 else stokes2_elevation
         return f(x, t, self.H, self.T, self.d, phase=-w.phase, g=self.g)
 
     def t_dev(self, x):
@@ -140,7 +142,7 @@ class FlumeCase(Case):
                 "ursell": float(ursell_number(self.H, self.L, self.d)), "H_over_dp": self.H / self.cfg.dp}
 
     # ------------------------------------------------------------------------------------------
-    def f_t(self):
+    def f_t(self, order=None):
         w = self.windows
         t, eta = self.series.get("x_bar", self._series_at(w.x_bar))
         t, eta = np.asarray(t), np.asarray(eta)
@@ -149,8 +151,7 @@ class FlumeCase(Case):
         if covered < self.T or sel.sum() < 4:
             return None, (f"F_T window [{w.t0:.2f}, {w.t1:.2f}] s at x = {w.x_bar:.2f} m: the run sampled {covered:.2f} s "
                           f"of it, less than one period ({self.T:.2f} s); run longer (tmax) or set objectives.t_window")
-        th = self.theory(w.x_bar, t[sel])
-        return float(np.sqrt(np.mean((eta[sel] - th) ** 2)) / np.sqrt(np.mean(th**2))), None
+        return relative_rms(eta[sel], self.theory(w.x_bar, t[sel], order)), None
 
     def _series_at(self, x):
         for name, xx in zip(self.point_names, self.point_x):
@@ -158,7 +159,7 @@ class FlumeCase(Case):
                 return self.series.get(name, ([], []))
         return [], []
 
-    def f_s(self):
+    def f_s(self, order=None):
         w = self.windows
         if not self.profiles:
             return None, (f"no profile was sampled at t_bar = {w.t_bar:.2f} s (the run ended before it); run longer "
@@ -168,8 +169,7 @@ class FlumeCase(Case):
         if w.x1 - w.x0 < self.L or sel.sum() < 4:
             return None, (f"F_S window [{w.x0:.2f}, {w.x1:.2f}] m at t = {t:.2f} s is shorter than a wavelength; set "
                           "objectives.x_window (and t_bar) or lengthen the flume (flume.length)")
-        th = self.theory(self.profile_x[sel], t)
-        return float(np.sqrt(np.mean((eta[sel] - th) ** 2)) / np.sqrt(np.mean(th**2))), None
+        return relative_rms(eta[sel], self.theory(self.profile_x[sel], t, order)), None
 
     def wave_heights(self) -> np.ndarray:
         """H(x) at the height gauges (NaN where the developed, reflection-free window is empty)."""
@@ -193,6 +193,9 @@ class FlumeCase(Case):
             m["F_S_reason"] = why_s
         if why_t:
             m["F_T_reason"] = why_t
+        # Both orders, whatever the config compares with: Eq. 1 keeps the linear wavenumber, while a wave of
+        # steepness H/L ~ 0.05 travels at the third-order speed (Fenton 1985), ~1.7 % longer for the paper's wave.
+        m["by_theory"] = {f"stokes{n}": {"F_S": self.f_s(n)[0], "F_T": self.f_t(n)[0]} for n in (2, 3)}
         if len(self.height_x):
             hx = self.wave_heights()
             m["wave_height_x"] = self.height_x.tolist()

@@ -15,6 +15,7 @@ from .dispersion import (
     wavelength,
     wavenumber,
 )
+from .error import relative_rms
 from .stokes import (
     StokesCoefficients,
     stokes2_elevation,
@@ -36,6 +37,7 @@ from .wavemaker import (
 )
 
 __all__ = [
+    "relative_rms",
     "GRAVITY",
     "StokesCoefficients",
     "WaveValidityWarning",
