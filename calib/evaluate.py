@@ -231,6 +231,76 @@ def sphwarp_run_settings(
     return settings
 
 
+# Design keys through which sphwarp's step estimate is the closed form of sphwarp.config.derived.derive
+# (h = coefh sqrt(dim) dp, c0 = coefsound sqrt(g h_swl), dt = cfl min(h / c0, sqrt(h / g))), and keys
+# that do not enter it; any other key is estimated exactly, one config per design.
+_STEP_KEYS = frozenset({"dp", "physics.coefh", "physics.cfl", "physics.coefsound", "tmax"})
+_NO_STEP_EFFECT = frozenset({"physics.alpha"})
+
+
+def sphwarp_steps_estimate(
+    X: np.ndarray, names, *, base_config: str, overrides: Mapping[str, Any] | None = None
+) -> np.ndarray:
+    """sphwarp's a-priori step count (``estimate_cost``: tmax over the time step at rest) of each design,
+    rows of ``X`` with columns ``names``, without building a scene: exact, and vectorised where the
+    design's keys are those of :data:`_STEP_KEYS` (the Table-1 parameters)."""
+    from sphwarp import api  # lazily: calib imports without Warp
+    from sphwarp.config.derived import derive
+
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    base = yaml.safe_load(Path(base_config).read_text())
+    fixed = dict(overrides or {})
+    settings = [_design_settings(dict(zip(names, row)), base, fixed) for row in X]
+
+    def exact(setting):
+        cfg = api.load_config(base_config, setting)
+        d = derive(cfg)
+        return math.ceil(cfg.tmax / min(d.dt_cv0, d.dt_f_gravity))
+
+    varying = set().union(*(set(s) - set(fixed) for s in settings)) if settings else set()
+    if not varying <= _STEP_KEYS | _NO_STEP_EFFECT:
+        return np.array([exact(s) for s in settings], dtype=float)
+    ref = api.load_config(base_config, settings[0])
+    d = derive(ref)
+    ph = ref.physics
+    refs = {"dp": ref.dp, "physics.coefh": ph.coefh, "physics.cfl": ph.cfl, "physics.coefsound": ph.coefsound,
+            "tmax": ref.tmax}
+    col = {k: np.array([float(s.get(k, v)) for s in settings]) for k, v in refs.items()}
+    h = col["physics.coefh"] * math.sqrt(ref.dim) * col["dp"]
+    c0 = col["physics.coefsound"] * (d.c0 / ph.coefsound)  # sqrt(g h_swl) does not depend on the design
+    dt_cv = col["physics.cfl"] * h / c0
+    dt_f = col["physics.cfl"] * np.sqrt(h / d.g) if d.g > 0 else np.full(len(h), np.inf)
+    return np.ceil(col["tmax"] / np.minimum(dt_cv, dt_f))
+
+
+def sphwarp_flume_rejects(
+    X: np.ndarray, names, *, base_config: str, overrides: Mapping[str, Any] | None = None,
+    max_steps: float | None = None, **_other_options: Any
+) -> np.ndarray:
+    """Which designs :func:`sphwarp_flume` would reject before running (its ``max_steps`` test), for the
+    surrogate search to treat as infeasible (:func:`known_rejections`); all False without ``max_steps``.
+    ``max_particle_steps`` needs the particle count of a built scene and is left to the failure model."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    if max_steps is None:
+        return np.zeros(len(X), dtype=bool)
+    return sphwarp_steps_estimate(X, names, base_config=base_config, overrides=overrides) > max_steps
+
+
+def known_rejections(spec: EvaluatorSpec, names) -> Callable[[np.ndarray], np.ndarray] | None:
+    """The evaluator's a-priori rejection test as ``f(X) -> bool array``, or None if it has none.
+
+    An evaluator may carry an attribute ``rejects(X, names, **options) -> bool array`` (the
+    evaluator options are passed, ignore those you do not use): designs it flags are ones the
+    evaluator would fail without running. The surrogate search (Phase 2) treats them as infeasible,
+    so Phase 3 never proposes a design that cannot be verified. :func:`sphwarp_flume` has one."""
+    function = resolve_evaluator(spec.target)
+    rejects = getattr(function, "rejects", None)
+    if rejects is None:
+        return None
+    names, options = tuple(names), dict(spec.options)
+    return lambda X: np.asarray(rejects(X, names, **options), dtype=bool)
+
+
 def sphwarp_flume(
     params: Mapping[str, float],
     *,
@@ -327,3 +397,6 @@ def sphwarp_flume(
             )
     result["cost"] = float(result[cost_key])
     return result
+
+
+sphwarp_flume.rejects = sphwarp_flume_rejects  # see known_rejections

@@ -21,7 +21,7 @@ from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
 from calib.archive import design_key
 from calib.config import CalibConfig, Phase2Settings, Phase3Settings
-from calib.evaluate import Evaluation
+from calib.evaluate import Evaluation, EvaluatorSpec, known_rejections
 from calib.problem import RealDesigns, RealProblem, SurrogateProblem, make_nsga2, objective_arrays
 from calib.surrogate import FailureModel, Kriging
 
@@ -146,13 +146,14 @@ def run_phase2(config: CalibConfig, training: History, real: History, seed: int)
         len(training),
         ", ".join(f"{k} {v:.2%}" for k, v in loo.items()),
     )
-    problem = SurrogateProblem(space, models, failure_model)
+    problem = SurrogateProblem(space, models, failure_model, known_rejections(EvaluatorSpec.from_config(config), space.names))
     algorithm = make_nsga2(s.population, space.sobol(s.population, seed), config.phase1)
     result = minimize(problem, algorithm, ("n_gen", s.generations), seed=seed, verbose=False)
     opt = result.opt
     feasible = opt.get("CV")[:, 0] <= 0.0
     if not feasible.any():
-        log.warning("phase 2: the failure model predicts failure everywhere; keeping the least infeasible")
+        log.warning("phase 2: the failure model (or the evaluator's rejection test) flags every design; keeping "
+                    "the least infeasible")
         feasible[:] = True
     return SurrogateSearch(
         models,

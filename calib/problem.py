@@ -97,24 +97,31 @@ class RealProblem(Problem):
 
 class SurrogateProblem(Problem):
     """The calibration problem on Kriging surrogates (vectorised); with a failure model, designs whose
-    predicted probability of failure exceeds 0.5 are infeasible. Every evaluated batch is kept (Fig. 6)."""
+    predicted probability of failure exceeds 0.5 are infeasible, and so are those the evaluator's own
+    ``rejects`` test flags (``rejects(X) -> bool array``, :func:`calib.evaluate.known_rejections`).
+    Every evaluated batch is kept (Fig. 6)."""
 
-    def __init__(self, space: ParameterSpace, models, failure_model=None):
+    def __init__(self, space: ParameterSpace, models, failure_model=None, rejects=None):
         super().__init__(
             n_var=space.dimension,
             n_obj=len(models),
-            n_ieq_constr=int(failure_model is not None),
+            n_ieq_constr=int(failure_model is not None) + int(rejects is not None),
             xl=space.lower,
             xu=space.upper,
         )
-        self.models, self.failure_model = models, failure_model
+        self.models, self.failure_model, self.rejects = models, failure_model, rejects
         self.evaluated: list[tuple[np.ndarray, np.ndarray]] = []
 
     def _evaluate(self, X, out, *args, **kwargs):
         out["F"] = np.column_stack([model.predict(X) for model in self.models])
         self.evaluated.append((X.copy(), out["F"].copy()))
+        G = []
         if self.failure_model is not None:
-            out["G"] = (self.failure_model.predict(X) - 0.5)[:, None]
+            G.append(self.failure_model.predict(X) - 0.5)
+        if self.rejects is not None:
+            G.append(np.where(self.rejects(X), 1.0, -1.0))
+        if G:
+            out["G"] = np.column_stack(G)
 
 
 def make_nsga2(population: int, sampling, operators: Phase1Settings) -> NSGA2:

@@ -48,32 +48,19 @@ class Diagnostics(Observer):
 
     fire_at_end = True
 
-    def __init__(self, interval, n_fluid, mass_fluid, h5, case):
-        self.interval, self.n_fluid, self.mass, self.h5, self.case = interval, n_fluid, mass_fluid, h5, case
+    def __init__(self, interval, h5, case):
+        self.interval, self.h5, self.case = interval, h5, case
         self.rows: dict[str, list] = {}
         self.last_time = -math.inf
 
     def fire(self, t, steps, dt, view):
-        snap = view.snapshot
-        nf = self.n_fluid
-        ok = snap["code"][:nf] != CODE_EXCLUDED
-        v = snap["v"][:nf][ok].astype(np.float64)
-        rho = snap["rho"][:nf][ok].astype(np.float64)
-        speed2 = (v**2).sum(1) if len(v) else np.zeros(1)
-        values = {
-            "dt": dt, "steps": steps,
-            "kinetic_energy": 0.5 * self.mass * float(speed2.sum()),
-            "velocity_max": float(np.sqrt(speed2.max())),
-            "density_mean": float(rho.mean()) if len(rho) else math.nan,
-            "density_min": float(rho.min()) if len(rho) else math.nan,
-            "density_max": float(rho.max()) if len(rho) else math.nan,
-            "excluded": int(nf - ok.sum()),
-        }
+        # reduced on the device: a few numbers cross to the host, not the particle state
+        values = {"dt": dt, "steps": steps, **view.solver.fluid_summary()}
         for k, val in [("time", t), *values.items()]:
             self.rows.setdefault(k, []).append(val)
         if self.h5 is not None:
             self.h5.append("diagnostics", t, values)
-        self.case.observe(t, snap)
+        self.case.observe(t, view)
         self.last_time = t
         self.next_time = next_multiple(t, self.interval)
 

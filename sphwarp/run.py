@@ -176,7 +176,7 @@ class Simulation:
         status, reason = "completed", ""
         progress = None
         observers: list[Observer] = []
-        diag = Diagnostics(cfg.output.diagnostics_interval, sc.n_fluid, d.mass_fluid, h5, self.case)
+        diag = Diagnostics(cfg.output.diagnostics_interval, h5, self.case)
         try:
             self.solver = solver = Solver(cfg, d, sc, device=self.device)
             summary["features"] = dataclasses.asdict(solver.model.features)  # what the kernels were built with

@@ -19,6 +19,7 @@ from .config.derived import Derived
 from .config.schema import Config
 from .core.model import Model, State
 from .core.params import vec_types
+from .core.reductions import fluid_summary_kernel, initial_summary, summary_values
 from .geometry.scene import Scene
 from .integrators.symplectic import symplectic_kernels
 from .neighbors.cell_list import CellList
@@ -61,6 +62,9 @@ class Solver:
         self._eos = eos_kernel(f.dim)
         self._predict, self._correct, self._finish = symplectic_kernels(f.dim, f.moving, f.damping)
         self._gather_state, self._gather_half = reorder_kernels(f.dim)
+        self._summary = fluid_summary_kernel(f.dim)
+        self._summary_out = wp.zeros(6, dtype=wp.float64, device=dev)
+        self._mass_fluid = derived.mass_fluid
         self._graph = None
         self._use_graph = use_graph and self.device.is_cuda
 
@@ -125,6 +129,15 @@ class Solver:
     def clock(self) -> tuple[float, int, float]:
         """(simulated time [s], steps, next dt [s]); synchronises."""
         return float(self.time.numpy()[0]), int(self.steps.numpy()[0]), float(self.dt.numpy()[0])
+
+    def fluid_summary(self) -> dict:
+        """Kinetic energy [J], max |v| [m/s], density mean / min / max [kg/m^3] of the active fluid and the
+        number of excluded fluid particles, reduced on the device (`sphwarp.core.reductions`); synchronises."""
+        s, m = self.state, self.model
+        self._summary_out.assign(initial_summary())
+        wp.launch(self._summary, dim=m.particle_count, device=self.device,
+                  inputs=[s.v, s.rho, s.code, s.pid, m.fluid_count, self._summary_out])
+        return summary_values(self._summary_out.numpy(), m.fluid_count, self._mass_fluid)
 
     def counters_host(self) -> tuple[int, int]:
         """(excluded particles, steps whose dt was raised to dt_min); synchronises."""

@@ -45,6 +45,17 @@ def counted(params, *, workdir):
     return {**pareto5(params), "wall_time_s": 2.5}
 
 
+def guarded(params):
+    """pareto5 that refuses low CFL before running (as sphwarp_flume refuses designs over max_steps)."""
+    if params["cfl"] < 0.3:
+        raise RuntimeError("rejected: cfl < 0.3 costs too many steps")
+    return pareto5(params)
+
+
+guarded.rejects = lambda X, names, **options: np.asarray(X)[:, list(names).index("cfl")] < 0.3
+unguarded = pareto5  # the same problem without the a-priori test
+
+
 def spec(target, objectives=("F_S", "F_T"), cost_key="wall_time_s"):
     return EvaluatorSpec(f"test_calib_phases:{target}", {}, tuple(objectives), cost_key)
 
@@ -163,6 +174,20 @@ def test_failed_designs_are_recorded_and_avoided(tmp_path):
     assert summary["surrogate"]["failure_model"] and summary["converged"]
     best = summary["kriging_best"]["parameters"]
     assert best["cfl"] <= 0.42 and best["coefh"] >= 0.65
+
+
+def test_surrogate_search_respects_the_evaluators_rejection_test(tmp_path):
+    """The unconstrained front of pareto5 runs from cfl 0.176 (a) to 0.34 (b); with the evaluator's
+    `rejects` flagging cfl < 0.3, no virtual design on the front may lie there (without it, some do)."""
+    fronts = {}
+    for target in ("guarded", "unguarded"):
+        config = parse_config({**SMALL, "evaluator": f"test_calib_phases:{target}"})
+        (tmp_path / target).mkdir()
+        phase1 = run_phase1(config, _designs(config, tmp_path / target, None))
+        search = run_phase2(config, select_training(phase1, config.phase2), phase1, config.phase2.seed)
+        fronts[target] = search.front_X[:, SPACE.names.index("cfl")]
+    assert len(fronts["guarded"]) > 0 and fronts["guarded"].min() >= 0.3
+    assert (fronts["unguarded"] < 0.3).any()
 
 
 def test_all_designs_failing_stops_with_a_clear_error(tmp_path):

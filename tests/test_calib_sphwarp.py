@@ -196,3 +196,32 @@ def test_calib_configs_give_objective_windows_that_fit(name):
             w, where = flume.windows, f"{name} {case.name if case else 'calibration'} {params}"
             assert w.t1 - w.t0 >= flume.T and w.t1 <= cfg.tmax + 1e-9 <= flume.t_ref(w.x_bar), where
             assert w.x1 - w.x0 >= flume.L and w.t_bar <= cfg.tmax + 1e-9 <= flume.t_ref(w.x1) + 1e-9, where
+
+
+def test_rejection_test_matches_the_evaluators_own_estimate(tmp_path):
+    """`sphwarp_flume.rejects` (vectorised closed form, used by the surrogate search) gives the step estimate
+    the evaluator itself computes (`sphwarp.api.estimate_cost` after building the run) for the Table-1
+    parameters, to within one step (ceil of the same quotient in another operation order), and flags
+    exactly the designs the evaluator rejects before running; a design with another key takes the exact path."""
+    from calib.evaluate import sphwarp_flume, sphwarp_steps_estimate
+
+    base = str(REPO / "configs" / "calib" / "flume_reduced_gpu_base.yaml")
+    names = ("H_dp", "coefsound", "alpha", "coefh", "cfl")
+    rng = np.random.default_rng(5)
+    lo, hi = np.array([3.5, 10, 0.001, 0.5, 0.1]), np.array([8.0, 30, 0.03, 2.0, 0.5])
+    X = lo + rng.random((6, 5)) * (hi - lo)
+    closed = sphwarp_steps_estimate(X, names, base_config=base)
+    exact = []
+    for row in X:
+        spec = EvaluatorSpec("calib.evaluate:sphwarp_flume", {"base_config": base, "device": "cpu", "max_steps": 1},
+                             ("F_S", "F_T"))
+        e = evaluate_design(spec, dict(zip(names, row)), str(tmp_path / f"d{len(exact)}"))
+        assert e.info["status"] == "rejected"  # max_steps 1: the evaluator only estimates, never runs
+        exact.append(e.info["steps_estimate"])
+    np.testing.assert_allclose(closed, exact, atol=1.0)
+    limit = float(np.median(exact))
+    flags = sphwarp_flume.rejects(X, names, base_config=base, max_steps=limit, device="cpu", output={})
+    assert list(flags) == [s > limit for s in exact] and 0 < flags.sum() < len(X)
+    assert not sphwarp_flume.rejects(X, names, base_config=base).any()  # no max_steps: nothing rejected
+    other = sphwarp_steps_estimate(np.c_[X[:2], [1.1, 1.3]], (*names, "flume.depth"), base_config=base)
+    assert other[1] != closed[1]  # a deeper flume raises c0: the exact path saw the key

@@ -1,5 +1,6 @@
-# The reduced GPU calibration of flume_reduced_gpu.yaml cut to fit about 4-5 minutes of one H100: 8 Sobol
-# designs in Phase 1 (seed 0; designs over max_steps are rejected before running), one Phase-3 verification.
+# The reduced GPU calibration of flume_reduced_gpu.yaml cut to fit about 2-3 minutes of one H100: 8 Sobol
+# designs in Phase 1 (seed 0; designs over max_steps are rejected before running, and the surrogate
+# search avoids them), up to two Phase-3 verifications.
 #   python -m calib run configs/calib/flume_reduced_gpu_short.yaml --out runs/calib-short-gpu
 evaluator: calib.evaluate:sphwarp_flume
 base_config: flume_reduced_gpu_base.yaml
@@ -17,4 +18,4 @@ objectives: [F_S, F_T]
 cost_key: wall_time_s
 phase1: {population: 8, generations: 1, seed: 0}
 phase2: {training_size: null, population: 100, generations: 200, restarts: 5}
-phase3: {eps: 0.05, iterations: 1, candidates: 1}
+phase3: {eps: 0.05, iterations: 2, candidates: 1}

@@ -1,7 +1,8 @@
 """Case families: what a run measures (summary `metrics`) and the plot it writes.
 
-A case is a small class of hooks driven by the run loop: `observe` at every diagnostics sample
-(host copies of the state), `metrics` at the end, `plot` after the files are closed.
+A case is a small class of hooks driven by the run loop: `observe` at every diagnostics sample (a
+`View` of the solver: `view.snapshot` copies the state to the host on first use, so a case that needs
+no particle data costs no transfer), `metrics` at the end, `plot` after the files are closed.
 """
 
 from __future__ import annotations
@@ -23,9 +24,10 @@ class Case:
     def __init__(self, cfg: Config, derived: Derived, scene: Scene):
         self.cfg, self.derived, self.scene = cfg, derived, scene
 
-    def observe(self, t: float, snap: dict) -> None:
-        """Called at each diagnostics sample with host arrays x, v, rho, code (fluid first)."""
-        self.last_time, self.last_snap = t, snap
+    def observe(self, t: float, view) -> None:
+        """Called at each diagnostics sample; `view.snapshot` holds host arrays x, v, rho, code (fluid first).
+        The generic case keeps the view only: its plot draws the particles of the last one."""
+        self.last_time, self._last_view = t, view
 
     def observers(self, solver, h5) -> list:
         """Observers of this case (gauges, profiles), created once the solver exists."""
@@ -40,7 +42,12 @@ class Case:
         t = diagnostics.get("time", np.zeros(0))
         fig = Figure(figsize=(12, 6.5))
         axes = [fig.add_subplot(3, 2, 2 * k + 2) for k in range(3)]
-        snap = getattr(self, "last_snap", None)
+        snap, view = None, getattr(self, "_last_view", None)
+        if view is not None:
+            try:  # the solver's state now: the last sample's unless the run stopped between samples
+                snap, self.last_time = view.snapshot, view.solver.clock()[0]
+            except Exception:  # pragma: no cover - device lost: plot the series only
+                snap = None
         if snap is not None:
             ax = fig.add_subplot(1, 2, 1)
             x, z = snap["x"][:, 0], snap["x"][:, -1]

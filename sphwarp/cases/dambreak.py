@@ -27,7 +27,8 @@ class DamBreakCase(Case):
         self.times: list[float] = []
         self.fronts: list[float] = []
 
-    def observe(self, t, snap):
+    def observe(self, t, view):
+        snap = view.snapshot
         nf = self.scene.n_fluid
         ok = snap["code"][:nf] != CODE_EXCLUDED
         x = snap["x"][:nf][ok]

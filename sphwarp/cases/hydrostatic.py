@@ -37,9 +37,10 @@ class HydrostaticCase(Case):
     def _top_layer(self, z):
         return float(np.mean(np.sort(z)[-max(1, len(z) // 50):]))
 
-    def observe(self, t, snap):
+    def observe(self, t, view):
         if t < 0.75 * self.cfg.tmax:
             return
+        snap = view.snapshot
         nf = self.scene.n_fluid
         ok = snap["code"][:nf] != CODE_EXCLUDED
         z = snap["x"][:nf, -1][ok]

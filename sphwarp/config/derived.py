@@ -79,7 +79,8 @@ def physics_warnings(cfg: Config, d: Derived) -> list[str]:
     * Cubic spline with h / dp > 1.5: the nearest neighbours (at dp) lie inside the maximum of |dW/dr|
       (q < 2/3), where the cubic spline is unstable to pairing (Dehnen & Aly 2012; Price 2012); measured in
       benchmarks/RESULTS.md: at coefh 1.8 (h = 2.55 dp) a still tank's median neighbour distance falls to
-      0.63 dp even with the tensile correction, and the flume's wavelength comes out 6-7 % long."""
+      0.63 dp even with the tensile correction, and the flume's wave comes out 6 % longer than third-order
+      Stokes theory predicts (Wendland C2 at the same h: within 0.4 %) and loses height twice as fast."""
     out = []
     ratio = d.h / cfg.dp
     if cfg.physics.kernel == "cubic" and ratio > 1.5:
