@@ -217,13 +217,17 @@ class FlumeCase(Case):
         t, eta = (np.asarray(a) for a in self._series_at(w.x_bar))
         ft, fs = metrics.get("F_T"), metrics.get("F_S")
         title = f"{self.cfg.name}: gauge at x = {w.x_bar:.2f} m" + (f", F_T = {ft:.3f}" if ft is not None else "")
+        order = 3 if self.cfg.wave.theory == "stokes3" else 2
+        other = 5 - order  # the other Stokes order, dashed: its speed differs by the amplitude dispersion
         if len(t):
-            _against_theory(axes[0], t, self.theory(w.x_bar, t), eta, (w.t0, w.t1), "F_T window")
+            _against_theory(axes[0], t, self.theory(w.x_bar, t), eta, (w.t0, w.t1), "F_T window", order,
+                            self.theory(w.x_bar, t, other), other)
         _label(axes[0], title, "t [s]", "upper left")
         title = "profile"
         if self.profiles:
             tp, ep = min(self.profiles, key=lambda p: abs(p[0] - w.t_bar))
-            _against_theory(axes[1], self.profile_x, self.theory(self.profile_x, tp), ep, (w.x0, w.x1), "F_S window")
+            _against_theory(axes[1], self.profile_x, self.theory(self.profile_x, tp), ep, (w.x0, w.x1), "F_S window",
+                            order, self.theory(self.profile_x, tp, other), other)
             title = f"profile at t = {tp:.2f} s" + (f", F_S = {fs:.3f}" if fs is not None else "")
         _label(axes[1], title, "x [m]", "upper right")
         ax = axes[2]
@@ -241,10 +245,12 @@ class FlumeCase(Case):
         return path
 
 
-def _against_theory(ax, x, theory, sph, window, window_label):
-    ax.plot(x, theory, "k-", lw=1.2, label="Stokes theory")
+def _against_theory(ax, x, theory, sph, window, window_label, order, other, other_order):
+    ax.plot(x, theory, "k-", lw=1.2, label=f"Stokes {order} (objective)")
+    ax.plot(x, other, "--", color="0.45", lw=0.9, label=f"Stokes {other_order}")
     ax.plot(x, sph, "r-", lw=1.0, label="sphwarp")
-    ax.axvspan(*window, color="0.9", zorder=0, label=window_label)
+    if window[1] > window[0]:  # a run shorter than the developed-wave window has none
+        ax.axvspan(*window, color="0.9", zorder=0, label=window_label)
 
 
 def _label(ax, title, xlabel, legend_loc):
