@@ -123,6 +123,8 @@ def test_flume_smoke_run(tmp_path):
     m = s["metrics"]
     assert m["wave"]["H"] == 0.08 and m["wave"]["L"] == pytest.approx(2.0) and m["wave"]["order"] == 2
     assert m["F_T"] is None and "F_T_reason" in m  # 1.6 s is before the developed waves: no objective
+    split = s["wall_time_split_s"]  # where the wall time went; the parts add up to it
+    assert split["stepping"] > split["observers"] > 0 and sum(split.values()) == pytest.approx(s["wall_time_s"])
     with h5py.File(tmp_path / "run.h5", "r") as f:
         g = f["gauges/G1"]
         assert g.attrs["x"] == 0.8

@@ -30,7 +30,8 @@ class Physics(_Strict):
     """Physical and numerical SPH parameters (DESIGN.md §2, paper §3)."""
 
     kernel: Literal["cubic", "wendland"] = Field(
-        "cubic", description="smoothing kernel: cubic spline (Monaghan & Lattanzio 1985) or Wendland C2"
+        "wendland", description="smoothing kernel: Wendland C2 (Wendland 1995; DualSPHysics's default too) or the "
+        "cubic spline (Monaghan & Lattanzio 1985), which pairs for h > 1.5 dp"
     )
     coefh: float = Field(
         1.2, gt=0.0, le=5.0,
