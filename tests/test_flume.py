@@ -80,6 +80,28 @@ def test_flume_scene_and_piston():
     assert case.L == pytest.approx(2.0, rel=1e-9)
 
 
+def test_still_water_level_when_dp_does_not_divide_the_depth(device):
+    """quick.yaml's d = 0.4 m at dp = 0.0245 m is 16.33 layers: the particles fill 16 (still water at
+    0.392 m, 8 mm = 0.33 dp below d). The fluid starts hydrostatic under that level, the config warns, and the
+    flume's gauges on the initial state read eta = 0 within dp/10 (the flat-surface accuracy of
+    test_gauge_on_known_surfaces); measured from d they would read -0.33 dp."""
+    from sphwarp.config.derived import physics_warnings
+
+    dp = 0.0245
+    cfg, d, sc = _flume_cfg(dp=dp, tmax=0.1)
+    case = FlumeCase(cfg, d, sc)
+    assert case.layout.fill_depth == pytest.approx(16 * dp) and sc.fluid_top == pytest.approx(16 * dp)
+    assert sc.positions[: sc.n_fluid, 1].max() == pytest.approx(15.5 * dp)
+    assert d.h_swl == pytest.approx(16 * dp)
+    assert any("does not divide the depth" in w for w in physics_warnings(cfg, d))
+    assert not any("does not divide" in w for w in physics_warnings(*_flume_cfg(dp=0.025)[:2]))  # 16 layers exactly
+    solver = Solver(cfg, d, sc, device=device)
+    gauges = [o for o in case.observers(solver, None) if hasattr(o, "lines")][0]
+    eta = gauges.lines.sample()
+    np.testing.assert_allclose(eta, 0.0, atol=0.1 * dp)
+    assert case.wave_info()["still_water_level"] == pytest.approx(16 * dp)
+
+
 def test_objectives_on_synthetic_signals():
     """F = RMS(error)/RMS(theory): 0 for the theory itself, 0.1 for 90 % of it, 1 for still water."""
     cfg, d, sc = _flume_cfg(tmax=30.0, **{"objectives.t_window": [5.0, 20.0], "objectives.x_window": [1.0, 4.0],

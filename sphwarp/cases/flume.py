@@ -104,7 +104,9 @@ class FlumeCase(Case):
     def observers(self, solver, h5):
         from ..gauges.swl import SurfaceGauges
 
-        g, dp, H, d = self.cfg.gauges, self.cfg.dp, self.H, self.d
+        # eta is measured from the particles' still-water level (whole layers of dp), not from the config's d:
+        # where dp does not divide d the fluid stands up to one dp lower, which would read as a mean offset
+        g, dp, H, d = self.cfg.gauges, self.cfg.dp, self.H, self.layout.fill_depth
         z_lo = max(d - 2.5 * H - 2.0 * dp, 2.0 * self.derived.h)
         z_hi = d + 2.5 * H + 2.0 * dp
 
@@ -137,7 +139,8 @@ class FlumeCase(Case):
 
     def wave_info(self) -> dict:
         w = self.cfg.wave
-        return {"H": self.H, "T": self.T, "d": self.d, "L": self.L, "order": 3 if w.theory == "stokes3" else 2,
+        return {"H": self.H, "T": self.T, "d": self.d, "still_water_level": self.layout.fill_depth, "L": self.L,
+                "order": 3 if w.theory == "stokes3" else 2,
                 "generation": w.generation, "c_g": self.cg, "stroke": self.layout.stroke,
                 "ursell": float(ursell_number(self.H, self.L, self.d)), "H_over_dp": self.H / self.cfg.dp}
 
@@ -212,8 +215,10 @@ class FlumeCase(Case):
         from matplotlib.figure import Figure  # no pyplot: the caller's backend is left alone
 
         w = self.windows
-        fig = Figure(figsize=(10, 10))
-        axes = fig.subplots(3, 1)
+        # the other point gauges (paper Figs. 10-11: x/L = 2/3 and 1) each get a panel after the three
+        extra = [(n, x) for n, x in zip(self.point_names, self.point_x) if abs(x - w.x_bar) > 1e-9][:3]
+        fig = Figure(figsize=(10, 10 + 2.6 * len(extra)))
+        axes = fig.subplots(3 + len(extra), 1)
         t, eta = (np.asarray(a) for a in self._series_at(w.x_bar))
         ft, fs = metrics.get("F_T"), metrics.get("F_S")
         title = f"{self.cfg.name}: gauge at x = {w.x_bar:.2f} m" + (f", F_T = {ft:.3f}" if ft is not None else "")
@@ -239,6 +244,13 @@ class FlumeCase(Case):
         ax.set_ylim(0, 1.6 * self.H)
         ax.legend(fontsize=8)
         ax.set_title(f"wave height along the flume (dp = {self.cfg.dp:.4g} m, H/dp = {self.H / self.cfg.dp:.1f})")
+        for ax, (name, x) in zip(axes[3:], extra):
+            t, eta = (np.asarray(a) for a in self.series.get(name, ([], [])))
+            if len(t):  # developed and before the beach's reflection returns, as for F_T
+                _against_theory(ax, t, self.theory(x, t), eta, (float(self.t_dev(x)), float(min(self.t_ref(x), self.cfg.tmax))),
+                                "developed, no reflection", order, self.theory(x, t, other), other)
+            _label(ax, f"gauge {name} at x = {x:.2f} m ({x / self.cfg.flume.length:.2f} of the flume length)", "t [s]",
+                   "upper left")
         fig.tight_layout()
         path = out_dir / self.plot_name
         fig.savefig(path, dpi=110)

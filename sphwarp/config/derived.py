@@ -76,6 +76,9 @@ def estimate_cost(cfg: Config, d: Derived, particles: int) -> dict:
 def physics_warnings(cfg: Config, d: Derived) -> list[str]:
     """Settings that run but are known to hurt accuracy, each as one line with the way out.
 
+    * A flume whose depth is not a whole number of particle layers: the water stands up to dp lower than
+      the config says (the wave theory keeps d; the gauges measure from the particles' level).
+
     * Cubic spline with h / dp > 1.5: the nearest neighbours (at dp) lie inside the maximum of |dW/dr|
       (q < 2/3), where the cubic spline is unstable to pairing (Dehnen & Aly 2012; Price 2012); measured in
       benchmarks/RESULTS.md: at coefh 1.8 (h = 2.55 dp) a still tank's median neighbour distance falls to
@@ -83,6 +86,15 @@ def physics_warnings(cfg: Config, d: Derived) -> list[str]:
       Stokes theory predicts (Wendland C2 at the same h: within 0.4 %) and loses height twice as fast."""
     out = []
     ratio = d.h / cfg.dp
+    if cfg.flume is not None:
+        from ..geometry.lattice import lattice_top
+
+        fill = lattice_top([0.0, 0.0], [1.0, cfg.flume.depth], cfg.dp)
+        if cfg.flume.depth - fill > 0.05 * cfg.dp:
+            n = round(cfg.flume.depth / cfg.dp)
+            out.append(f"dp = {cfg.dp:g} m does not divide the depth {cfg.flume.depth:g} m: the particles fill "
+                       f"{fill / cfg.dp:.0f} layers, still water at {fill:.4f} m ({1e3 * (cfg.flume.depth - fill):.1f} mm "
+                       f"low; gauges measure from it); dp = {cfg.flume.depth / n:.6g} m fills the depth exactly")
     if cfg.physics.kernel == "cubic" and ratio > 1.5:
         out.append(f"cubic spline with h = {ratio:.2f} dp (coefh {cfg.physics.coefh}): past its pairing limit "
                    f"h <= 1.5 dp, particles pair and the effective resolution drops; use physics.kernel=wendland "

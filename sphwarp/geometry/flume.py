@@ -16,13 +16,14 @@ import numpy as np
 
 from ..config.schema import Config
 from ..waves import period_from_wavelength, piston_stroke
-from .lattice import lattice_box, polygon_layers
+from .lattice import lattice_box, lattice_top, polygon_layers
 from .motion import PistonMotion
 
 
 @dataclass(frozen=True)
 class FlumeLayout:
-    depth: float              # still-water depth d [m]
+    depth: float              # still-water depth d [m] of the config (wave theory, piston law)
+    fill_depth: float         # the particles' still-water level: whole layers of dp, <= d (gauges measure from it)
     x_toe: float              # beach toe [m]
     x_end: float              # top of the beach / end wall [m]
     top: float                # height of walls, beach and piston [m]
@@ -48,7 +49,8 @@ def flume_layout(cfg: Config) -> FlumeLayout:
     lo = (-0.75 * stroke - pad - 2.0 * dp, -pad)
     hi = (x_end + pad, f.depth + 2.0 * f.freeboard)
     beach = np.array([[f.length, 0.0], [x_end, top], [x_end, 0.0]])
-    return FlumeLayout(f.depth, f.length, x_end, top, stroke, period, lo, hi, beach)
+    fill = lattice_top([0.0, 0.0], [x_end, f.depth], dp)
+    return FlumeLayout(f.depth, fill, f.length, x_end, top, stroke, period, lo, hi, beach)
 
 
 def flume_pieces(cfg: Config, layout: FlumeLayout):
@@ -76,7 +78,7 @@ def scene_domain(cfg: Config) -> tuple[list, list]:
 
 
 def fluid_extent(cfg: Config) -> tuple[float, float]:
-    """(bottom, top) of the fluid blocks [m]."""
+    """(bottom, top) of the fluid at rest [m]: the top is the top face of the particle layers (`lattice_top`)."""
     if cfg.flume is not None:
-        return 0.0, cfg.flume.depth
-    return min(b.min[-1] for b in cfg.fluid), max(b.max[-1] for b in cfg.fluid)
+        return 0.0, lattice_top([0.0, 0.0], [1.0, cfg.flume.depth], cfg.dp)
+    return min(b.min[-1] for b in cfg.fluid), max(lattice_top(b.min, b.max, cfg.dp) for b in cfg.fluid)

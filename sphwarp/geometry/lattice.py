@@ -10,10 +10,21 @@ from __future__ import annotations
 import numpy as np
 
 
+def lattice_counts(lo, hi, dp: float) -> np.ndarray:
+    """Particles per axis of `lattice_box(lo, hi, dp)`: whole layers of thickness dp inside the box."""
+    return np.floor((np.asarray(hi, dtype=np.float64) - np.asarray(lo, dtype=np.float64)) / dp + 1e-6).astype(int)
+
+
+def lattice_top(lo, hi, dp: float) -> float:
+    """The top face of `lattice_box(lo, hi, dp)`'s particle layers, lo_z + n_z dp: the free surface of a fluid
+    block at rest, which lies up to one dp below the box's top when dp does not divide its height."""
+    return float(np.asarray(lo, dtype=np.float64)[-1] + lattice_counts(lo, hi, dp)[-1] * dp)
+
+
 def lattice_box(lo, hi, dp: float) -> np.ndarray:
     """Points min + (i + 1/2) dp inside the box [lo, hi] (any dimension); shape (n, dim)."""
     lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
-    counts = np.floor((hi - lo) / dp + 1e-6).astype(int)
+    counts = lattice_counts(lo, hi, dp)
     if np.any(counts <= 0):
         return np.zeros((0, len(lo)))
     axes = [lo[k] + (np.arange(counts[k]) + 0.5) * dp for k in range(len(lo))]

@@ -2,7 +2,8 @@
 
 Particle order: fluid first (indices [0, n_fluid)), then fixed and moving boundary particles. Fluid
 starts at hydrostatic density: rho = rho0 (1 + rho0 |g| (z_top - z) / B)^(1/gamma), z_top being the
-top face of its block; boundary particles get the same law under the highest fluid top (rho0 above).
+top face of its block's particle layers (`lattice_top`: up to one dp below the block's max when dp does not
+divide its height); boundary particles get the same law under the highest fluid top (rho0 above).
 Fluid particles inside a solid polygon or closer than 0.75 dp to a boundary particle are removed.
 """
 
@@ -14,7 +15,7 @@ import numpy as np
 
 from ..config.schema import Box, Config, Polygon, Tank
 from ..kernels.eos import density_from_pressure_numpy
-from .lattice import (extrude_y, lattice_box, merge_close, points_in_polygon, polygon_layers, polygon_signed_area,
+from .lattice import (extrude_y, lattice_box, lattice_top, merge_close, points_in_polygon, polygon_layers, polygon_signed_area,
                       tank_walls)
 from .motion import motion_from_config
 
@@ -105,7 +106,7 @@ def _assemble(cfg, b_tait, fluid_blocks, fixed, moving, motions, polys) -> Scene
             raise SceneError(f"fluid[{i}]: no particles at dp = {dp} m (the block is thinner than dp); make it thicker "
                              "or use a smaller dp (--dp)")
         fluid_pts.append(pts)
-        fluid_top_of.append(np.full(len(pts), hi[-1]))
+        fluid_top_of.append(np.full(len(pts), lattice_top(lo, hi, dp)))  # the block's surface: its top layer's face
     fluid = np.concatenate(fluid_pts)
     top = np.concatenate(fluid_top_of)
     keep = np.ones(len(fluid), dtype=bool)
@@ -123,7 +124,7 @@ def _assemble(cfg, b_tait, fluid_blocks, fixed, moving, motions, polys) -> Scene
         raise SceneError("fluid: every fluid particle lies inside a boundary; move the fluid blocks off the "
                          "boundaries (a tank's min/max is its inner face) or use a smaller dp (--dp)")
 
-    fluid_top = max(hi[-1] for _, hi in fluid_blocks)
+    fluid_top = max(lattice_top(lo, hi, dp) for lo, hi in fluid_blocks)
     fluid_bottom = min(lo[-1] for lo, _ in fluid_blocks)
     positions = np.concatenate([fluid, fixed, move_pts])
     n_f, n_s, n_m = len(fluid), len(fixed), len(move_pts)
