@@ -232,7 +232,8 @@ def sphwarp_run_settings(
 
 
 # Design keys through which sphwarp's step estimate is the closed form of sphwarp.config.derived.derive
-# (h = coefh sqrt(dim) dp, c0 = coefsound sqrt(g h_swl), dt = cfl min(h / c0, sqrt(h / g))), and keys
+# (h = coefh sqrt(dim) dp, c0 = coefsound sqrt(g h_swl) with h_swl the fluid's whole layers of dp,
+# dt = cfl min(h / c0, sqrt(h / g))), and keys
 # that do not enter it; any other key is estimated exactly, one config per design.
 _STEP_KEYS = frozenset({"dp", "physics.coefh", "physics.cfl", "physics.coefsound", "tmax"})
 _NO_STEP_EFFECT = frozenset({"physics.alpha"})
@@ -246,6 +247,7 @@ def sphwarp_steps_estimate(
     design's keys are those of :data:`_STEP_KEYS` (the Table-1 parameters)."""
     from sphwarp import api  # lazily: calib imports without Warp
     from sphwarp.config.derived import derive
+    from sphwarp.geometry.flume import fluid_extent
 
     X = np.atleast_2d(np.asarray(X, dtype=float))
     base = yaml.safe_load(Path(base_config).read_text())
@@ -267,7 +269,12 @@ def sphwarp_steps_estimate(
             "tmax": ref.tmax}
     col = {k: np.array([float(s.get(k, v)) for s in settings]) for k, v in refs.items()}
     h = col["physics.coefh"] * math.sqrt(ref.dim) * col["dp"]
-    c0 = col["physics.coefsound"] * (d.c0 / ph.coefsound)  # sqrt(g h_swl) does not depend on the design
+    if ph.h_swl is not None:
+        h_swl = np.full(len(h), ph.h_swl)
+    else:  # the still-water depth is whole particle layers, so it moves with dp (sphwarp.config.derived.derive)
+        h_swl = np.array([float(np.subtract(*fluid_extent(ref.model_copy(update={"dp": dp}))[::-1]))
+                          for dp in col["dp"]])
+    c0 = col["physics.coefsound"] * np.sqrt(max(d.g, 1e-12) * h_swl)
     dt_cv = col["physics.cfl"] * h / c0
     dt_f = col["physics.cfl"] * np.sqrt(h / d.g) if d.g > 0 else np.full(len(h), np.inf)
     return np.ceil(col["tmax"] / np.minimum(dt_cv, dt_f))

@@ -49,7 +49,7 @@ def flume_layout(cfg: Config) -> FlumeLayout:
     lo = (-0.75 * stroke - pad - 2.0 * dp, -pad)
     hi = (x_end + pad, f.depth + 2.0 * f.freeboard)
     beach = np.array([[f.length, 0.0], [x_end, top], [x_end, 0.0]])
-    fill = lattice_top([0.0, 0.0], [x_end, f.depth], dp)
+    fill = _fill_top([0.0, 0.0], [x_end, f.depth], dp)
     return FlumeLayout(f.depth, fill, f.length, x_end, top, stroke, period, lo, hi, beach)
 
 
@@ -80,5 +80,12 @@ def scene_domain(cfg: Config) -> tuple[list, list]:
 def fluid_extent(cfg: Config) -> tuple[float, float]:
     """(bottom, top) of the fluid at rest [m]: the top is the top face of the particle layers (`lattice_top`)."""
     if cfg.flume is not None:
-        return 0.0, lattice_top([0.0, 0.0], [1.0, cfg.flume.depth], cfg.dp)
-    return min(b.min[-1] for b in cfg.fluid), max(lattice_top(b.min, b.max, cfg.dp) for b in cfg.fluid)
+        return 0.0, _fill_top([0.0, 0.0], [1.0, cfg.flume.depth], cfg.dp)
+    return min(b.min[-1] for b in cfg.fluid), max(_fill_top(b.min, b.max, cfg.dp) for b in cfg.fluid)
+
+
+def _fill_top(lo, hi, dp: float) -> float:
+    """`lattice_top`, or the block's own top where not one layer fits (the scene builder then refuses the
+    block with its own message; derived quantities stay finite until then)."""
+    top = lattice_top(lo, hi, dp)
+    return top if top > lo[-1] else float(hi[-1])

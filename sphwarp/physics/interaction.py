@@ -79,12 +79,14 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False):
                 row = p.nx * (cy + p.ny * cz)
                 # The 3 cells of a row are consecutive slots: one range (particles are in cell order).
                 for b in range(cell_begin[row + xlo], cell_begin[row + xhi + 1]):
-                    fluid_b = code[b] == CODE_FLUID
-                    if b == a or not (fluid_a or fluid_b):
-                        continue
+                    # Distance first: ~2/3 of the candidates lie outside the support and cost no more than
+                    # this test; a itself (r2 = 0) falls out here too.
                     r = xa - x[b]
                     r2 = wp.dot(r, r)
                     if r2 >= p.support2 or r2 < 1.0e-18:
+                        continue
+                    fluid_b = code[b] == CODE_FLUID
+                    if not (fluid_a or fluid_b):
                         continue
                     rr = wp.sqrt(r2)
                     gradw = r * grad_factor(rr, 1.0 / rr, p.inv_h, p.sigma)
