@@ -7,10 +7,12 @@ from dataclasses import asdict, dataclass
 
 from .schema import Config
 
-# Throughput measured with benchmarks/throughput.py (CPU: 1 thread of the dev machine; CUDA: H100 at ~200 k
-# particles), used only for the cost estimate printed by `validate`
-# [particle-steps per second]; measured values live in benchmarks/RESULTS.md.
-THROUGHPUT_ESTIMATE = {"cpu": 1.7e5, "cuda": 1.5e8}
+# Cost model of a step, used only for the wall-time estimate printed by `validate`; measured values live in
+# benchmarks/RESULTS.md. CPU (1 Warp thread of the dev machine): 1.7e5 particle-steps/s. CUDA (H100/H200,
+# the paper's flume with gauges, session 4): t_step = 326 us + 2.3 ns x particles, the fit of 2440 steps/s at
+# 36 k and 1203 at 219 k (within 8 % at 79 k and 137 k): small scenes are launch-bound.
+THROUGHPUT_ESTIMATE = {"cpu": 1.7e5}
+CUDA_STEP_S = (326e-6, 2.3e-9)  # (fixed seconds per step, seconds per particle per step)
 
 
 @dataclass(frozen=True)
@@ -69,7 +71,8 @@ def estimate_cost(cfg: Config, d: Derived, particles: int) -> dict:
     return {
         "steps_estimate": steps,
         "particle_steps_estimate": ps,
-        "wall_time_estimate_s": {k: ps / v for k, v in THROUGHPUT_ESTIMATE.items()},
+        "wall_time_estimate_s": {"cpu": ps / THROUGHPUT_ESTIMATE["cpu"],
+                                 "cuda": steps * (CUDA_STEP_S[0] + CUDA_STEP_S[1] * particles)},
     }
 
 
