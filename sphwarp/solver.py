@@ -1,10 +1,12 @@
-"""The step pipeline: cells -> reorder -> interactions -> predictor -> cells -> reorder -> interactions
--> corrector -> next dt.
+"""The step pipeline: cells -> reorder -> interactions -> predictor -> interactions -> corrector -> next dt.
 
-Each cell-list build is followed by a reorder of every per-particle array into cell order
-(`sphwarp.neighbors.reorder`), so the interaction kernel reads neighbours as contiguous slots. The
-reorder ping-pongs between the state and one scratch set: the first stage gathers state -> scratch,
-the second scratch -> state, so a step ends with the state where it started and a captured CUDA
+One cell-list build per step, as DualSPHysics does (one cell division per symplectic step): it is
+followed by a reorder of every per-particle array into cell order (`sphwarp.neighbors.reorder`,
+state -> scratch), so the interaction kernel reads neighbours as contiguous slots. The corrector's
+interactions use the half-step positions in the same cells; a particle moves ~1e-3 of a cell (2h) in
+half a step, so the only pairs this can miss are at the edge of the support, where W and its
+gradient vanish. The corrector reads the reordered scratch and writes the new state back into the
+state arrays (in cell order), so a step ends with the state where it started and a captured CUDA
 graph stays valid. `step()` is device-resident: it allocates nothing, copies nothing to the host and
 never synchronises; dt, the simulated time and the step count live on the device. On CUDA
 `advance(n)` replays the step as a CUDA graph (captured once), with an eager fallback on the CPU.
@@ -39,13 +41,10 @@ class Solver:
         vec, _ = vec_types(f.dim)
         self.state = State(self.model, scene)
         self.sorted = State(self.model)  # the first stage's cell-ordered copy of the state
-        # Half-step values: written by the predictor (in the first stage's order), then reordered.
+        # Half-step values, written by the predictor in the step's cell order.
         self.xf_half = wp.zeros(n, dtype=vec, device=dev)
         self.v_half = wp.zeros(n, dtype=vec, device=dev)
         self.rho_half = wp.zeros(n, dtype=wp.float64, device=dev)
-        self.xf_half_sorted = wp.zeros(n, dtype=vec, device=dev)
-        self.v_half_sorted = wp.zeros(n, dtype=vec, device=dev)
-        self.rho_half_sorted = wp.zeros(n, dtype=wp.float64, device=dev)
         self.acc = wp.zeros(n, dtype=vec, device=dev)
         self.drho = wp.zeros(n, dtype=float, device=dev)
         self.prs = wp.zeros(n, dtype=float, device=dev)  # P / rho^2 of the current stage
@@ -61,7 +60,7 @@ class Solver:
         self._interact = interaction_kernel(f.dim, f.kernel, f.ddt, f.tensile)
         self._eos = eos_kernel(f.dim)
         self._predict, self._correct, self._finish = symplectic_kernels(f.dim, f.moving, f.damping)
-        self._gather_state, self._gather_half = reorder_kernels(f.dim)
+        self._gather_state = reorder_kernels(f.dim)
         self._summary = fluid_summary_kernel(f.dim)
         self._summary_out = wp.zeros(6, dtype=wp.float64, device=dev)
         self._mass_fluid = derived.mass_fluid
@@ -69,17 +68,12 @@ class Solver:
         self._use_graph = use_graph and self.device.is_cuda
 
     # ------------------------------------------------------------------------------------------
-    def _sort(self, xf, code, src: State, dst: State, half=None) -> None:
-        """Cell list on positions `xf` (in `src` order), then gather `src` (and `half`: the half-step
-        arrays, into their sorted copies) into cell order in `dst`."""
+    def _sort(self, xf, code, src: State, dst: State) -> None:
+        """Cell list on positions `xf` (in `src` order), then gather `src` into cell order in `dst`."""
         m, c, dev = self.model, self.cells, self.device
         c.build(xf, code, m.params)
         wp.launch(self._gather_state, dim=m.particle_count, device=dev,
                   inputs=[c.sorted_index, *src.arrays(), *dst.arrays()])
-        if half is not None:
-            wp.launch(self._gather_half, dim=m.particle_count, device=dev,
-                      inputs=[c.sorted_index, *half,
-                              self.xf_half_sorted, self.v_half_sorted, self.rho_half_sorted])
 
     def _interactions(self, xf, v, rho, code) -> None:
         """Rates into acc, drho and the dt maxima into dt_terms, for arrays in the order of the last `_sort`."""
@@ -99,12 +93,11 @@ class Solver:
         wp.launch(self._predict, dim=m.particle_count, device=dev,
                   inputs=[q.x, q.v, q.rho, q.code, self.acc, self.drho, self.dt, self.time, m.params, q.pid, *motion,
                           self.xf_half, self.v_half, self.rho_half])
-        # Corrector: rates at n + 1/2, in the cell order of the half-step positions (sorted -> state).
-        self._sort(self.xf_half, q.code, q, s, half=(self.xf_half, self.v_half, self.rho_half))
-        self._interactions(self.xf_half_sorted, self.v_half_sorted, self.rho_half_sorted, s.code)
+        # Corrector: rates at n + 1/2 in the same cells (codes change only in the corrector), sorted -> state.
+        self._interactions(self.xf_half, self.v_half, self.rho_half, q.code)
         wp.launch(self._correct, dim=m.particle_count, device=dev,
-                  inputs=[s.x, s.v, s.rho, s.code, self.acc, self.drho, self.rho_half_sorted, self.dt, self.time,
-                          m.params, s.pid, *motion, s.xf, self.counters])
+                  inputs=[*q.arrays(), self.acc, self.drho, self.rho_half, self.dt, self.time, m.params, *motion,
+                          *s.arrays(), self.counters])
         wp.launch(self._finish, dim=1, device=dev,
                   inputs=[self.dt, self.time, self.steps, self.dt_terms, self.counters, m.params])
 

@@ -93,30 +93,39 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False):
 
     @wp.kernel
     def integrate_corrector(
-        x: wp.array(dtype=vecd), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64), code: wp.array(dtype=wp.int32),
+        x: wp.array(dtype=vecd), xf: wp.array(dtype=vec), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64),
+        code: wp.array(dtype=wp.int32), pid: wp.array(dtype=wp.int32),
         acc: wp.array(dtype=vec), drho: wp.array(dtype=float), rho_half: wp.array(dtype=wp.float64),
         dt_arr: wp.array(dtype=float), time: wp.array(dtype=wp.float64), p: Params,
-        pid: wp.array(dtype=wp.int32), x0: wp.array(dtype=vecd), body: wp.array(dtype=wp.int32),
+        x0: wp.array(dtype=vecd), body: wp.array(dtype=wp.int32),
         table_disp: wp.array(dtype=vecd), table_vel: wp.array(dtype=vec),
-        xf: wp.array(dtype=vec), counters: wp.array(dtype=wp.int32),
+        x_out: wp.array(dtype=vecd), xf_out: wp.array(dtype=vec), v_out: wp.array(dtype=vec),
+        rho_out: wp.array(dtype=wp.float64), code_out: wp.array(dtype=wp.int32), pid_out: wp.array(dtype=wp.int32),
+        counters: wp.array(dtype=wp.int32),
     ):
+        """Reads the step's state (x ... pid) and writes every particle's new state to the *_out arrays, index for
+        index: the out arrays may be the in arrays (in place) or another State (the state of the next step)."""
         i = wp.tid()
         dt = dt_arr[0]
         c = code[i]
-        if c == CODE_EXCLUDED:
-            return
-        eps = -wp.float64(drho[i]) / rho_half[i] * wp.float64(dt)
-        rho_new = rho[i] * (wp.float64(2.0) - eps) / (wp.float64(2.0) + eps)
+        x_new = x[i]
+        xn = xf[i]
+        v_new = v[i]
+        rho_new = rho[i]
+        c_new = c
+        if c != CODE_EXCLUDED:
+            eps = -wp.float64(drho[i]) / rho_half[i] * wp.float64(dt)
+            rho_new = rho[i] * (wp.float64(2.0) - eps) / (wp.float64(2.0) + eps)
         if c == CODE_FLUID:
-            v_new = v[i] + acc[i] * dt
+            v_try = v[i] + acc[i] * dt
             if wp.static(damping):
                 xi = wp.clamp((float(x[i][0]) - p.damp_x0) / (p.damp_x1 - p.damp_x0), 0.0, 1.0)
-                v_new = v_new * wp.exp(-p.damp_beta * xi * xi * dt)
-            x_new = x[i] + vecd((v[i] + v_new) * (0.5 * dt))
-            xn = to_float(x_new)
+                v_try = v_try * wp.exp(-p.damp_beta * xi * xi * dt)
+            x_try = x[i] + vecd((v[i] + v_try) * (0.5 * dt))
+            xf_try = to_float(x_try)
             # Exclusion causes, counted separately: 2 non-finite, 3 density below rho_min, 4 above rho_max, 5 left the domain.
             cause = int(0)
-            if not (wp.isfinite(rho_new) and wp.isfinite(v_new) and wp.isfinite(xn)):
+            if not (wp.isfinite(rho_new) and wp.isfinite(v_try) and wp.isfinite(xf_try)):
                 cause = 2
             elif rho_new < wp.float64(p.rho_min):
                 cause = 3
@@ -124,28 +133,33 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False):
                 cause = 4
             else:
                 for k in range(dim):
-                    if xn[k] < p.domain_min[k] or xn[k] > p.domain_max[k]:
+                    if xf_try[k] < p.domain_min[k] or xf_try[k] > p.domain_max[k]:
                         cause = 5
             if cause == 0:
-                x[i] = x_new
-                xf[i] = xn
-                v[i] = v_new
-                rho[i] = rho_new
-            else:
-                code[i] = CODE_EXCLUDED
-                v[i] = vec()
+                x_new = x_try
+                xn = xf_try
+                v_new = v_try
+            else:  # frozen where it was, without velocity
+                c_new = CODE_EXCLUDED
+                v_new = vec()
+                rho_new = rho[i]
                 wp.atomic_add(counters, 0, 1)
                 wp.atomic_add(counters, cause, 1)
-        else:
-            rho[i] = wp.max(rho_new, wp.float64(p.rho0))
+        elif c != CODE_EXCLUDED:
+            rho_new = wp.max(rho_new, wp.float64(p.rho0))
             if wp.static(moving):
                 if c == CODE_MOVING:
                     j = pid[i] - p.moving_start  # x0 and body hold the moving particles, in scene order
                     s = motion_sample(time[0] + wp.float64(dt), p)
                     x_new = x0[j] + motion_displacement(body[j], s, p, table_disp)
-                    x[i] = x_new
-                    xf[i] = to_float(x_new)
-                    v[i] = motion_velocity(body[j], s, p, table_vel)
+                    xn = to_float(x_new)
+                    v_new = motion_velocity(body[j], s, p, table_vel)
+        x_out[i] = x_new
+        xf_out[i] = xn
+        v_out[i] = v_new
+        rho_out[i] = rho_new
+        code_out[i] = c_new
+        pid_out[i] = pid[i]
 
     @wp.kernel
     def finish_step(dt_arr: wp.array(dtype=float), time: wp.array(dtype=wp.float64), steps: wp.array(dtype=wp.int64),

@@ -1,6 +1,6 @@
 """Reordering the particle arrays into cell order after each cell-list build.
 
-new[s] = old[sorted_index[s]] for every per-particle array, so that the particles of one cell, and
+new[s] = old[sorted_index[s]] for every per-particle array (once per step), so that the particles of one cell, and
 of one row of cells, are contiguous in memory: the interaction kernel then reads its neighbours as
 ranges of slots without an index indirection, and threads of one warp (neighbouring slots) read
 neighbouring memory. DualSPHysics reorders the same way at every cell division
@@ -20,7 +20,7 @@ wp.set_module_options({"enable_backward": False})  # forward-only kernels: no ad
 
 @functools.lru_cache(maxsize=None)
 def reorder_kernels(dim: int):
-    """(gather_state, gather_half) kernels for `dim`."""
+    """The gather_state kernel for `dim` (the whole state into cell order)."""
     vec, vecd = vec_types(dim)
 
     @wp.kernel
@@ -39,14 +39,4 @@ def reorder_kernels(dim: int):
         code_out[s] = code[i]
         pid_out[s] = pid[i]
 
-    @wp.kernel
-    def gather_half(order: wp.array(dtype=wp.int32),
-                    xf: wp.array(dtype=vec), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64),
-                    xf_out: wp.array(dtype=vec), v_out: wp.array(dtype=vec), rho_out: wp.array(dtype=wp.float64)):
-        s = wp.tid()
-        i = order[s]
-        xf_out[s] = xf[i]
-        v_out[s] = v[i]
-        rho_out[s] = rho[i]
-
-    return gather_state, gather_half
+    return gather_state
