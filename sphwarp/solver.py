@@ -40,7 +40,7 @@ class Solver:
         n = self.model.particle_count
         vec, _ = vec_types(f.dim)
         self.state = State(self.model, scene)
-        self.sorted = State(self.model)  # the first stage's cell-ordered copy of the state
+        self.sorted = State(self.model)  # the step's cell-ordered copy of the state (read by both stages)
         # Half-step values, written by the predictor in the step's cell order.
         self.xf_half = wp.zeros(n, dtype=vec, device=dev)
         self.v_half = wp.zeros(n, dtype=vec, device=dev)
