@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Device call: issue 7's paper-resolution target, the paper's flume (H/dp 10.204) for 25 s simulated, once per
-# kernel in $KERNELS (default "cubic", the paper's; "cubic wendland" for both, ~10 min), with the wall-time
-# split; FAST=1 adds the first kernel's run with SPHWARP_FAST_MATH=1; then, with NOISE=1, the run-to-run noise of F at H/dp 4 (Wendland): the same run with dp changed by
-# 2.5e-6 (H/dp 4.00001) and with SPHWARP_FAST_MATH=1 (~2.5 min). Run after .gpu/device-install.sh and
-# .gpu-pyd (pydantic); results into $OUT.
+# Device call: issue 7's paper-resolution target, the paper's flume (H/dp 10.204) for 25 s simulated, once
+# per kernel in $KERNELS (default "cubic", the paper's; ~5 min each, so one kernel per 600 s device call),
+# with the wall-time split. FAST=1 adds the first kernel's run with SPHWARP_FAST_MATH=1. NOISE=1 adds the
+# run-to-run noise of F at H/dp 4 (Wendland): the same run with dp changed by 2.5e-6 (H/dp 4.00001) and one
+# with SPHWARP_FAST_MATH=1 (~2.5 min); KERNELS= (empty) skips the 25 s runs. Run after
+# .gpu/device-install.sh and .gpu-pyd (pydantic); results into $OUT.
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 OUT=${OUT:-/tmp/out}
