@@ -90,9 +90,9 @@ def physics_warnings(cfg: Config, d: Derived) -> list[str]:
     out = []
     ratio = d.h / cfg.dp
     if cfg.flume is not None:
-        from ..geometry.lattice import lattice_top
+        from ..geometry.flume import fluid_extent
 
-        fill = lattice_top([0.0, 0.0], [1.0, cfg.flume.depth], cfg.dp)
+        fill = fluid_extent(cfg)[1]
         if cfg.flume.depth - fill > 0.05 * cfg.dp:
             n = round(cfg.flume.depth / cfg.dp)
             out.append(f"dp = {cfg.dp:g} m does not divide the depth {cfg.flume.depth:g} m: the particles fill "

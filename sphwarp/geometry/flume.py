@@ -80,7 +80,7 @@ def scene_domain(cfg: Config) -> tuple[list, list]:
 def fluid_extent(cfg: Config) -> tuple[float, float]:
     """(bottom, top) of the fluid at rest [m]: the top is the top face of the particle layers (`lattice_top`)."""
     if cfg.flume is not None:
-        return 0.0, _fill_top([0.0, 0.0], [1.0, cfg.flume.depth], cfg.dp)
+        return 0.0, flume_layout(cfg).fill_depth
     return min(b.min[-1] for b in cfg.fluid), max(_fill_top(b.min, b.max, cfg.dp) for b in cfg.fluid)
 
 
