@@ -21,7 +21,7 @@ from .config.derived import Derived
 from .config.schema import Config
 from .core.model import Model, State
 from .core.params import vec_types
-from .core.reductions import fluid_summary_kernel, initial_summary, summary_values
+from .core.reductions import SLOTS, fluid_summary_kernel, initial_summary, summary_values
 from .geometry.scene import Scene
 from .integrators.symplectic import symplectic_kernels
 from .neighbors.cell_list import CellList
@@ -62,7 +62,7 @@ class Solver:
         self._predict, self._correct, self._finish = symplectic_kernels(f.dim, f.moving, f.damping)
         self._gather_state = reorder_kernels(f.dim)
         self._summary = fluid_summary_kernel(f.dim)
-        self._summary_out = wp.zeros(6, dtype=wp.float64, device=dev)
+        self._summary_out = wp.zeros(SLOTS, dtype=wp.float64, device=dev)
         self._mass_fluid = derived.mass_fluid
         self._graph = None
         self._use_graph = use_graph and self.device.is_cuda

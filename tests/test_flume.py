@@ -1,5 +1,6 @@
 """Wave flume: gauges on a synthetic field with a known surface, the objectives, the piston, a smoke run."""
 
+import dataclasses
 import json
 
 import h5py
@@ -13,7 +14,7 @@ from sphwarp.cases.flume import FlumeCase
 from sphwarp.gauges.swl import SurfaceGauges
 from sphwarp.neighbors.cell_list import CODE_EXCLUDED
 from sphwarp.solver import Solver
-from sphwarp.waves import piston_stroke
+from sphwarp.waves import piston_stroke, relative_rms, stokes2_elevation
 
 
 def _gauge_solver(device, dp=0.01, kernel="cubic"):
@@ -157,6 +158,18 @@ def test_flume_smoke_run(tmp_path):
         assert "wave" in f.attrs
     assert (tmp_path / "flume.png").exists()
     assert json.loads((tmp_path / "summary.json").read_text())["metrics"]["wave"]["T"] > 1.2
+    # the case rebuilt from run.h5 gives the run's metrics, and over a window the run did sample its F_T is the
+    # relative RMS of the stored x_bar gauge against Eq. 1 computed here directly
+    case = FlumeCase.from_run(tmp_path)
+    again = case.metrics()
+    assert again["by_theory"] == m["by_theory"] and again["windows"] == m["windows"] and again["wave"] == m["wave"]
+    case.windows = dataclasses.replace(case.windows, t0=0.3, t1=1.6)
+    with h5py.File(tmp_path / "run.h5", "r") as f:
+        t, eta = f["gauges/x_bar/time"][:], f["gauges/x_bar/elevation"][:]
+    sel = (t >= 0.3) & (t <= 1.6)
+    w = m["wave"]
+    want = relative_rms(eta[sel], stokes2_elevation(case.windows.x_bar, t[sel], w["H"], w["T"], w["d"]))
+    assert case.f_t(order=2)[0] == pytest.approx(want, rel=1e-12) and want > 0.1
 
 
 def test_damping_zone_factor(device):

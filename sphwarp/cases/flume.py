@@ -68,6 +68,37 @@ class FlumeCase(Case):
         self.profiles: list[tuple[float, np.ndarray]] = []
         self.profile_x = np.zeros(0)
 
+    @classmethod
+    def from_run(cls, run_dir) -> "FlumeCase":
+        """The case of a finished run, its gauge series read back from `run_dir`/run.h5: `metrics()` and
+        `plot()` then recompute the objectives and the figure with the current code (e.g. `by_theory` for a
+        run made before it existed; benchmarks/flume_rescore.py)."""
+        import json
+
+        import h5py
+
+        from ..config.derived import derive
+        from ..config.loader import load_config
+
+        with h5py.File(Path(run_dir) / "run.h5", "r") as f:
+            raw = f.attrs["config"]
+            cfg = load_config(json.loads(raw) if isinstance(raw, (str, bytes)) else dict(raw))
+            case = cls(cfg, derive(cfg), None)
+            gauges = f.get("gauges", {})
+            case.point_names = list(gauges)
+            case.point_x = [float(gauges[n].attrs["x"]) for n in case.point_names]
+            case.series = {n: (list(gauges[n]["time"][()]), list(gauges[n]["elevation"][()])) for n in case.point_names}
+            if "height_gauges" in f:
+                h = f["height_gauges"]
+                case.height_x = h["x"][()]
+                case.height_rows = (list(h["time"][()]), list(h["elevation"][()]))
+            if "profiles" in f:
+                pr = f["profiles"]
+                case.profile_x = pr["x"][()]
+                if "time" in pr:
+                    case.profiles = [(float(t), e) for t, e in zip(pr["time"][()], pr["elevation"][()])]
+        return case
+
     # ------------------------------------------------------------------------------------------
     def theory(self, x, t, order=None):
         """Stokes elevation of the generated wave at x [m], t [s] (broadcast); `order` 2 or 3 overrides the

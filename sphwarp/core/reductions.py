@@ -17,7 +17,7 @@ import warp as wp
 from .codes import CODE_EXCLUDED
 from .params import vec_types
 
-SLOTS = 6
+SLOTS = 6  # the reduced values above
 
 
 @functools.lru_cache(maxsize=None)
