@@ -159,9 +159,9 @@ SPHWARP_KEYS = {
 }
 
 #: sphwarp ``output.*`` settings of a calibration run unless the evaluator's ``output`` option
-#: changes them: no ParaView frames, no progress bar (``run.h5``, ``summary.json`` and the case
-#: plot follow the base config).
-CALIBRATION_OUTPUT = {"vtk": False, "progress": False}
+#: changes them: no ParaView frames, no progress bar, no restart checkpoint (``run.h5``,
+#: ``summary.json`` and the case plot follow the base config).
+CALIBRATION_OUTPUT = {"vtk": False, "progress": False, "checkpoint": False}
 
 #: Results of :func:`sphwarp_flume` that can serve as ``cost_key``.
 SPHWARP_COST_KEYS = ("wall_time_s", "particle_steps", "steps", "particles")

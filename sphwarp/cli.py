@@ -24,6 +24,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default=None, help="run folder (default: runs/<config name>)")
     r.add_argument("--overwrite", action="store_true",
                    help="replace the run already in --out (without it, a folder holding a run is refused)")
+    r.add_argument("--resume", action="store_true",
+                   help="go on from the checkpoint of the run in --out (same physics; a larger --tmax extends a "
+                        "completed run)")
     r.add_argument("--device", default=None, help="cpu, cuda or cuda:N (default: CUDA when available, else CPU)")
     _overrides(r)
     r.add_argument("--quiet", action="store_true", help="no progress bar, only the final line")
@@ -170,12 +173,22 @@ def _fmt_s(s: float) -> str:
 def _run(cfg, args) -> int:
     from .run import Simulation, clear_run_folder
 
+    from .io.checkpoint import CheckpointError
+
     out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
-    _check_out(out, args.overwrite)
-    sim = Simulation(cfg, out, device=args.device, quiet=args.quiet)
+    if args.resume and args.overwrite:
+        raise _UsageError("--resume and --overwrite exclude each other: --resume goes on with the run in --out, "
+                          "--overwrite replaces it")
+    if not args.resume:
+        _check_out(out, args.overwrite)
+    try:
+        sim = Simulation(cfg, out, device=args.device, quiet=args.quiet, resume=args.resume)
+    except CheckpointError as exc:
+        raise _UsageError(str(exc)) from None
     if not args.quiet:
+        since = f", resuming at t = {sim.checkpoint['solver']['time']:.4g} s" if sim.checkpoint else ""
         print(f"sphwarp: {cfg.name}: {sim.scene.n_fluid} fluid + {sim.scene.n_boundary} boundary particles "
-              f"on {sim.device}, tmax {cfg.tmax} s -> {out}", file=sys.stderr)
+              f"on {sim.device}, tmax {cfg.tmax} s{since} -> {out}", file=sys.stderr)
         from .config.derived import physics_warnings
 
         for w in physics_warnings(cfg, sim.derived):

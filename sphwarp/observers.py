@@ -37,10 +37,31 @@ class View:
 
 class Observer:
     next_time: float = 0.0
+    last_time: float = -math.inf
     fire_at_end = False  # also fire once after the last step if the last event was earlier
 
     def fire(self, t: float, steps: int, dt: float, view: View) -> None:  # pragma: no cover - interface
         raise NotImplementedError
+
+    def state_dict(self) -> dict:
+        """Host state a restart needs (`sphwarp.io.checkpoint`): by default the event times."""
+        return {"next_time": self.next_time, "last_time": self.last_time}
+
+    def load_state_dict(self, d: dict) -> None:
+        self.next_time, self.last_time = d["next_time"], d["last_time"]
+
+
+class Checkpoints(Observer):
+    """Restart checkpoints every `interval` of simulated time, written by `write(t)` (the run loop's)."""
+
+    def __init__(self, interval, write):
+        self.interval, self.write = interval, write
+        self.next_time = interval
+
+    def fire(self, t, steps, dt, view):
+        self.write(t)
+        self.last_time = t
+        self.next_time = next_multiple(t, self.interval)
 
 
 class Diagnostics(Observer):
@@ -63,6 +84,13 @@ class Diagnostics(Observer):
         self.case.observe(t, view)
         self.last_time = t
         self.next_time = next_multiple(t, self.interval)
+
+    def state_dict(self):
+        return {**super().state_dict(), "rows": {k: list(v) for k, v in self.rows.items()}}
+
+    def load_state_dict(self, d):
+        super().load_state_dict(d)
+        self.rows = {k: list(v) for k, v in d["rows"].items()}
 
 
 class Frames(Observer):

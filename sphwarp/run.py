@@ -7,11 +7,14 @@ stability monitor stay responsive without a synchronisation per step.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
 import os
+import signal
 import subprocess
+import threading
 import time
 from pathlib import Path
 from typing import Any, Mapping
@@ -25,7 +28,9 @@ from .config.derived import derive, estimate_cost, physics_warnings
 from .config.loader import load_config
 from .config.schema import Config
 from .geometry.scene import build_scene
-from .observers import Diagnostics, Frames, Observer, View
+from .io.checkpoint import FILENAME as CHECKPOINT_FILE
+from .io.checkpoint import check_resumable, read_checkpoint, write_checkpoint
+from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple
 from .solver import Solver
 
 H5_FLUSH_WALL_S = 10.0  # flush buffered HDF5 rows at least this often [s of wall time]
@@ -55,7 +60,8 @@ def resolve_device(device: str | None):
                      "e.g. --device cpu (device='cpu' in Python)")
 
 
-RUN_FILES = ("summary.json", "config.resolved.yaml", "run.h5", "particles.pvd", "particles_*.vtp", "*.png")
+RUN_FILES = ("summary.json", "config.resolved.yaml", "run.h5", CHECKPOINT_FILE, "particles.pvd", "particles_*.vtp",
+             "*.png")
 
 
 def clear_run_folder(out: str | Path) -> list[Path]:
@@ -77,10 +83,12 @@ def next_step(status: str, reason: str, causes: Mapping[str, int] | None = None)
         return ("an error inside the run, not in the config: rerun with SPHWARP_DEBUG=1 in the environment for "
                 "the traceback, and report it with summary.json")
     if status == "interrupted":
+        resume = ("go on from where it stopped with `python -m sphwarp run CONFIG --out RUN_FOLDER --resume` (the "
+                  "folder's checkpoint.pkl; run_case(..., resume=True) in Python)")
         if reason.startswith("wall-time limit"):
-            return ("raise stability.wall_time_limit (or remove it), or make the run cheaper (a coarser dp, a "
-                    "shorter tmax); `python -m sphwarp validate CONFIG` estimates the cost")
-        return "the data so far are readable in the run folder; to finish, run it again (the CLI needs --overwrite)"
+            return (resume + ", raising stability.wall_time_limit (or removing it); or make the run cheaper (a "
+                    "coarser dp, a shorter tmax); `python -m sphwarp validate CONFIG` estimates the cost")
+        return "the data so far are readable in the run folder; " + resume
     if "time step collapsed" in reason:
         return ("forces too large for the time step: lower physics.cfl, raise physics.alpha, or add density "
                 "diffusion (--set physics.density_diffusion=fourtakas2019); stability.max_dt_min_steps sets how "
@@ -131,12 +139,42 @@ def _json_default(v):
     raise TypeError(type(v).__name__)
 
 
-class Simulation:
-    """One run of a validated config into a run folder."""
+@contextlib.contextmanager
+def _deferred_interrupt():
+    """Ctrl-C during the steps sets a flag instead of raising, so the run stops at the end of a chunk of
+    whole steps (a state a checkpoint can hold), never between two kernels of a step. Only in the main
+    thread (a signal handler cannot be set elsewhere; there the interrupt is not deferred)."""
+    flag = {"set": False}
+    if threading.current_thread() is not threading.main_thread():
+        yield flag
+        return
 
-    def __init__(self, cfg: Config, out_dir: str | Path, device=None, quiet: bool = True):
+    def handler(signum, frame):
+        flag["set"] = True
+
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+class Simulation:
+    """One run of a validated config into a run folder.
+
+    With `resume=True` the run goes on from the folder's restart checkpoint (`sphwarp.io.checkpoint`,
+    written at `output.checkpoint_interval` and when a run completes or is interrupted): the same
+    physics, a later tmax or other output allowed; `run.h5`, the frames and the metrics continue as if the
+    run had never stopped. A checkpoint that does not fit the config raises a `CheckpointError`
+    before anything in the folder changes."""
+
+    def __init__(self, cfg: Config, out_dir: str | Path, device=None, quiet: bool = True, resume: bool = False):
         self.cfg = cfg
         self.out = Path(out_dir)
+        self.checkpoint = None
+        if resume:  # before any work: a checkpoint that does not fit is refused with the folder untouched
+            self.checkpoint = read_checkpoint(self.out)
+            check_resumable(self.checkpoint, cfg.model_dump(), self.out)
         self.device = resolve_device(device) if not isinstance(device, wp.Device) else device
         self.quiet = quiet
         self.derived = derive(cfg)
@@ -147,6 +185,7 @@ class Simulation:
     # ------------------------------------------------------------------------------------------
     def run(self) -> dict:
         cfg, d, sc = self.cfg, self.derived, self.scene
+        ck = self.checkpoint
         self.out.mkdir(parents=True, exist_ok=True)
         (self.out / "config.resolved.yaml").write_text(yaml.safe_dump(cfg.model_dump(), sort_keys=False))
         summary: dict[str, Any] = {
@@ -157,6 +196,8 @@ class Simulation:
             "throughput_particle_steps_per_s": 0.0, "derived": d.as_dict(),
             "cost_estimate": estimate_cost(cfg, d, len(sc.types)), "metrics": {}, "next_step": "",
         }
+        if ck is not None:  # every restart of this run: where it went on from
+            summary["resumed_from"] = [*ck["resumed_from"], {"time": ck["solver"]["time"], "steps": ck["solver"]["steps"]}]
         _write_json(self.out / "summary.json", summary)
         h5 = series = None
         if cfg.output.hdf5:
@@ -164,11 +205,12 @@ class Simulation:
 
             h5 = RunFile(self.out / "run.h5", attrs={"name": cfg.name, "config": cfg.model_dump(),
                                                     "warp_version": wp.__version__, "device": str(self.device),
-                                                    "git_revision": summary["git_revision"] or ""})
+                                                    "git_revision": summary["git_revision"] or ""},
+                         resume_rows=ck["h5_rows"] if ck is not None else None)
         if cfg.output.vtk and cfg.output.frame_interval > 0:
             from .io import ParticleSeries
 
-            series = ParticleSeries(self.out)
+            series = ParticleSeries(self.out, frames=ck["frames"] if ck is not None else ())
         wall0 = time.perf_counter()
         # where the wall time went: building (scene on the device, kernels compiled), the steps themselves
         # (enqueued and waited for at each chunk's clock read) and the observers (gauges, diagnostics, frames)
@@ -177,6 +219,25 @@ class Simulation:
         progress = None
         observers: list[Observer] = []
         diag = Diagnostics(cfg.output.diagnostics_interval, h5, self.case)
+        prior_wall = ck["wall_time_s"] if ck is not None else 0.0  # of the segments before this one
+        prior_split = dict(ck["wall_time_split_s"]) if ck is not None else {}
+
+        def write_ckpt(t_now: float) -> None:
+            """Write the restart checkpoint of the state now (a step end) and of everything observed so far."""
+            wall_now = time.perf_counter() - wall0
+            write_checkpoint(self.out, {
+                "config": cfg.model_dump(), "git_revision": summary["git_revision"],
+                "resumed_from": summary.get("resumed_from", []),
+                "solver": self.solver.state_dict(),
+                "observers": [o.state_dict() for o in observers if not isinstance(o, Checkpoints)],
+                "case": self.case.state_dict(),
+                "h5_rows": h5.row_counts() if h5 is not None else {},  # flushes first
+                "frames": [(ft, p.name) for ft, p in series.frames] if series is not None else [],
+                "wall_time_s": prior_wall + wall_now,
+                "wall_time_split_s": {k: prior_split.get(k, 0.0) + v for k, v in split.items()},
+            })
+            summary["checkpoint"] = {"file": CHECKPOINT_FILE, "time": t_now}
+
         try:
             self.solver = solver = Solver(cfg, d, sc, device=self.device)
             summary["features"] = dataclasses.asdict(solver.model.features)  # what the kernels were built with
@@ -186,12 +247,19 @@ class Simulation:
                 observers.append(Frames(cfg.output.frame_interval, series, cfg.dim, sc.types, cfg.physics.rho0, d.b,
                                         cfg.physics.gamma))
             observers += self.case.observers(solver, h5)
+            if ck is not None:
+                self._restore(ck, observers)
+            if cfg.output.checkpoint and cfg.output.checkpoint_interval:
+                ckpt = Checkpoints(cfg.output.checkpoint_interval, write_ckpt)  # last: sees the others' rows
+                t_now = solver.clock()[0]
+                ckpt.next_time = next_multiple(t_now, ckpt.interval) if ck is not None else ckpt.interval
+                observers.append(ckpt)
             if cfg.output.progress and not self.quiet:
                 from tqdm import tqdm
 
                 progress = tqdm(total=cfg.tmax, unit="s", mininterval=1.0, bar_format=
                                 "{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]")
-            t, steps, dt = 0.0, 0, d.dt_cv0
+            t, steps, dt = solver.clock()  # 0, 0, CFL h / c0 unless resumed
             chunk = 1
             last_flush = time.perf_counter()
             split["setup"] = last_flush - wall0
@@ -231,7 +299,10 @@ class Simulation:
                 target = min([o.next_time for o in observers] + [cfg.tmax])
                 n = max(1, min(chunk, int(math.ceil((target - t) / max(dt, 1e-12)))))
                 wall_last = time.perf_counter()
-                solver.advance(n)
+                with _deferred_interrupt() as interrupt:
+                    solver.advance(n)
+                if interrupt["set"]:
+                    raise KeyboardInterrupt
                 t_prev = t
                 t, steps, dt = solver.clock()
                 split["stepping"] += time.perf_counter() - wall_last
@@ -264,9 +335,20 @@ class Simulation:
                                exclusion_causes=self.solver.exclusion_causes())
             except Exception as exc:  # pragma: no cover - device lost
                 reason = reason or f"could not read the final state: {exc}"
+            else:
+                if status in ("completed", "interrupted") and cfg.output.checkpoint:
+                    try:  # a completed run can be extended (a larger tmax), an interrupted one finished
+                        write_ckpt(t)
+                    except Exception as exc:  # e.g. no space left: the run's results still count
+                        summary["checkpoint_error"] = f"{type(exc).__name__}: {exc}"
+                        if os.environ.get("SPHWARP_DEBUG"):
+                            raise
         if h5 is not None:
             h5.close()
         split["other"] = max(wall - sum(split.values()), 0.0)
+        if prior_split:  # a resumed run reports the whole run's wall time, every segment included
+            split = {k: prior_split.get(k, 0.0) + v for k, v in split.items()}
+        wall += prior_wall
         summary.update(status=status, reason=reason, wall_time_s=wall, wall_time_split_s=split,
                        next_step=next_step(status, reason, summary.get("exclusion_causes")))
         summary["throughput_particle_steps_per_s"] = summary["steps"] * len(sc.types) / max(wall, 1e-9)
@@ -290,14 +372,30 @@ class Simulation:
         return summary
 
 
+    def _restore(self, ck: dict, observers: list[Observer]) -> None:
+        """Put a checkpoint's state into the new solver, observers and case (same order as when written)."""
+        states = ck["observers"]
+        kinds = [type(o).__name__ for o in observers]
+        if len(states) != len(observers):
+            raise RuntimeError(f"the checkpoint holds {len(states)} observers, this run builds {len(observers)} "
+                               f"({', '.join(kinds)}): it was written by another version of sphwarp")
+        self.solver.load_state_dict(ck["solver"])
+        t = ck["solver"]["time"]
+        for o, st in zip(observers, states):
+            o.load_state_dict({**st, "checkpoint_time": t})
+        self.case.load_state_dict(ck["case"])
+
+
 def run_case(config: str | Path | Mapping | Config, out_dir: str | Path, overrides: Mapping[str, Any] | None = None,
-             device: str | None = None, quiet: bool = True) -> dict:
+             device: str | None = None, quiet: bool = True, resume: bool = False) -> dict:
     """Run a case (YAML path, dict or Config) into `out_dir`; returns the summary dict (also in summary.json).
 
     Config errors raise :class:`sphwarp.config.loader.ConfigError` and an unavailable device a
     ``ValueError``, each naming what to change; everything after validation ends in a summary whose
     `status` says how the run ended, `reason` why and `next_step` what to change (empty if completed).
-    Unlike ``python -m sphwarp run``, it writes into a folder holding a run without asking."""
+    Unlike ``python -m sphwarp run``, it writes into a folder holding a run without asking. `resume=True`
+    goes on from the folder's checkpoint (see :class:`Simulation`); a checkpoint that does not fit the
+    config raises :class:`sphwarp.io.checkpoint.CheckpointError` naming the keys."""
     cfg = config if isinstance(config, Config) and not overrides else load_config(
         config.model_dump() if isinstance(config, Config) else config, overrides)
-    return Simulation(cfg, out_dir, device=device, quiet=quiet).run()
+    return Simulation(cfg, out_dir, device=device, quiet=quiet, resume=resume).run()

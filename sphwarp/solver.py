@@ -132,6 +132,31 @@ class Solver:
                   inputs=[s.v, s.rho, s.code, s.pid, m.fluid_count, self._summary_out])
         return summary_values(self._summary_out.numpy(), m.fluid_count, self._mass_fluid)
 
+    def state_dict(self) -> dict:
+        """The device state that a step carries to the next, as host arrays in slot order (a restart
+        checkpoint, `sphwarp.io.checkpoint`): the particle state, dt, time, step count and counters;
+        synchronises. Everything else is rebuilt or overwritten within a step."""
+        names = ("x", "xf", "v", "rho", "code", "pid")
+        return {"arrays": {k: a.numpy().copy() for k, a in zip(names, self.state.arrays())},
+                "dt": self.dt.numpy().copy(), "time": float(self.time.numpy()[0]),
+                "steps": int(self.steps.numpy()[0]), "counters": self.counters.numpy().copy(),
+                "dt_terms": self.dt_terms.numpy().copy()}
+
+    def load_state_dict(self, d: dict) -> None:
+        """Restore a :meth:`state_dict` of a solver of the same scene (same particle count and layout)."""
+        names = ("x", "xf", "v", "rho", "code", "pid")
+        for k, a in zip(names, self.state.arrays()):
+            src = d["arrays"][k]
+            if src.shape[0] != a.shape[0]:
+                raise ValueError(f"checkpoint array {k} holds {src.shape[0]} particles, this scene "
+                                 f"{a.shape[0]}: the checkpoint belongs to another scene")
+            a.assign(src)
+        self.dt.assign(d["dt"])
+        self.time.assign([d["time"]])
+        self.steps.assign([d["steps"]])
+        self.counters.assign(d["counters"])
+        self.dt_terms.assign(d["dt_terms"])
+
     def counters_host(self) -> tuple[int, int]:
         """(excluded particles, steps whose dt was raised to dt_min); synchronises."""
         c = self.counters.numpy()

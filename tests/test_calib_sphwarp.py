@@ -38,7 +38,8 @@ def test_table1_parameters_map_onto_sphwarp_keys():
 def test_run_settings_turn_frames_off_and_put_the_design_last():
     base = {"wave": {"H": 0.1, "L": 2.0}, "dp": 0.02}
     settings = sphwarp_run_settings({"H_dp": 4.0, "cfl": 0.3}, base)
-    assert settings == {"output.vtk": False, "output.progress": False, "dp": pytest.approx(0.025), "physics.cfl": 0.3}
+    assert settings == {"output.vtk": False, "output.progress": False, "output.checkpoint": False,
+                        "dp": pytest.approx(0.025), "physics.cfl": 0.3}
     settings = sphwarp_run_settings(
         {"H_dp": 4.0}, base, overrides={"wave.H": 0.2, "output.plot": False}, output={"vtk": True}, wall_time_limit=30
     )

@@ -282,8 +282,9 @@ def test_sphwarp_failed_run_says_how_to_get_the_traceback(monkeypatch, tmp_path)
 
 @pytest.mark.parametrize("status, reason, causes, expect", [
     ("completed", "", {}, ""),
-    ("interrupted", "stopped by the user (Ctrl-C)", {}, "run it again (the CLI needs --overwrite)"),
-    ("interrupted", "wall-time limit of 10 s reached at t = 0.1 s", {}, "raise stability.wall_time_limit"),
+    ("interrupted", "stopped by the user (Ctrl-C)", {}, "--out RUN_FOLDER --resume"),
+    ("interrupted", "wall-time limit of 10 s reached at t = 0.1 s", {}, "--resume` (the folder's checkpoint.pkl"),
+    ("interrupted", "wall-time limit of 10 s reached at t = 0.1 s", {}, "raising stability.wall_time_limit"),
     ("unstable", "the time step collapsed: dt had to be raised", {}, "lower physics.cfl, raise physics.alpha"),
     ("unstable", "3 of 200 fluid particles excluded", {"left_domain": 3}, "enlarge `domain`"),
     ("unstable", "the time step became non-finite at step 9", {}, "lower physics.cfl or raise physics.alpha"),
@@ -296,7 +297,8 @@ def test_next_step_of_every_ending(status, reason, causes, expect):
 
 def test_wall_time_limit_says_what_to_change(tmp_path):
     summary = run_case(base_tank(tmax=50.0), tmp_path, overrides={"stability.wall_time_limit": 1e-3}, device="cpu")
-    assert summary["status"] == "interrupted" and "raise stability.wall_time_limit" in summary["next_step"]
+    assert summary["status"] == "interrupted" and "raising stability.wall_time_limit" in summary["next_step"]
+    assert "--resume" in summary["next_step"] and (tmp_path / summary["checkpoint"]["file"]).is_file()
 
 
 def test_flume_objective_reasons_say_what_to_change():

@@ -33,3 +33,4 @@ gauges:
 output:
   frame_interval: 0.1
   diagnostics_interval: 0.05
+  checkpoint_interval: 5.0   # restart point every 5 s simulated (`run --resume`)

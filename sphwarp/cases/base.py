@@ -36,6 +36,13 @@ class Case:
     def metrics(self) -> dict:
         return {}
 
+    def state_dict(self) -> dict:
+        """What `observe` has gathered, for a restart checkpoint (`sphwarp.io.checkpoint`)."""
+        return {}
+
+    def load_state_dict(self, d: dict) -> None:
+        pass
+
     def plot(self, out_dir: Path, diagnostics: dict[str, np.ndarray], metrics: dict) -> Path | None:
         from matplotlib.figure import Figure  # no pyplot: the caller's backend is left alone
 

@@ -38,6 +38,12 @@ class DamBreakCase(Case):
         self.times.append(t)
         self.fronts.append(float(xs[-min(3, len(xs))] + 0.5 * self.cfg.dp))
 
+    def state_dict(self):
+        return {"times": list(self.times), "fronts": list(self.fronts)}
+
+    def load_state_dict(self, d):
+        self.times, self.fronts = list(d["times"]), list(d["fronts"])
+
     def front_at(self, t_query):
         if len(self.times) < 2:
             return np.full(len(t_query), np.nan)

@@ -99,6 +99,14 @@ class FlumeCase(Case):
                     case.profiles = [(float(t), e) for t, e in zip(pr["time"][()], pr["elevation"][()])]
         return case
 
+    def state_dict(self) -> dict:
+        return {"series": self.series, "height_rows": self.height_rows, "profiles": self.profiles}
+
+    def load_state_dict(self, d: dict) -> None:
+        self.series = {k: (list(t), list(e)) for k, (t, e) in d["series"].items()}
+        self.height_rows = (list(d["height_rows"][0]), list(d["height_rows"][1]))
+        self.profiles = list(d["profiles"])
+
     # ------------------------------------------------------------------------------------------
     def theory(self, x, t, order=None):
         """Stokes elevation of the generated wave at x [m], t [s] (broadcast); `order` 2 or 3 overrides the
@@ -343,4 +351,9 @@ class _Profiles(Observer):
         if self.h5 is not None:
             self.h5.append("profiles", t, {"elevation": eta})
         self.times = [x for x in self.times if x > t + 1e-12]
+        self.next_time = self.times[0] if self.times else math.inf
+
+    def load_state_dict(self, d):
+        super().load_state_dict(d)  # the times still to come follow this run's config (its tmax may have grown)
+        self.times = [x for x in self.times if x > d["checkpoint_time"] + 1e-12]
         self.next_time = self.times[0] if self.times else math.inf

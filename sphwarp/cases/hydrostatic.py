@@ -52,6 +52,12 @@ class HydrostaticCase(Case):
         self.samples += 1
         self.last = snap
 
+    def state_dict(self):
+        return {"sum_p": self.sum_p.copy(), "count": self.count.copy(), "samples": self.samples, "last": self.last}
+
+    def load_state_dict(self, d):
+        self.sum_p, self.count, self.samples, self.last = d["sum_p"].copy(), d["count"].copy(), d["samples"], d["last"]
+
     def profile(self):
         z_mid = 0.5 * (self.edges[1:] + self.edges[:-1])
         with np.errstate(invalid="ignore", divide="ignore"):

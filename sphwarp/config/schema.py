@@ -306,6 +306,14 @@ class Output(_Strict):
     hdf5: bool = Field(True, description="write run.h5")
     plot: bool = Field(True, description="write the case plot (PNG)")
     progress: bool = Field(True, description="progress bar on a terminal (never when quiet)")
+    checkpoint: bool = Field(
+        True, description="write the restart checkpoint checkpoint.pkl when the run completes or is interrupted "
+        "(and every checkpoint_interval): `run --resume` goes on from it, e.g. with a larger tmax"
+    )
+    checkpoint_interval: Optional[float] = Field(
+        None, gt=0.0, description="also write the checkpoint every this much simulated time [s] (long runs: "
+        "a kill or a lost machine then costs at most this much); none: only at the end"
+    )
 
 
 class Neighbors(_Strict):

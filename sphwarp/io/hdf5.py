@@ -69,12 +69,17 @@ class RunFile:
         attrs: root attributes, e.g. the resolved config (dict, stored as JSON), versions, device.
         flush_rows: number of buffered rows of one group that triggers an automatic ``flush``.
 
+        resume_rows: continue an existing file instead (a restart): each time-series group keeps its
+            first ``resume_rows[group]`` rows (the rest, and groups not named, are cut) and later
+            ``append`` calls go on from there; ``attrs`` are updated. See :meth:`row_counts`.
+
     Usable as a context manager; leaving the block flushes. Rows not flushed are lost when the
     object is dropped, so call ``flush`` or ``close`` (or use ``with``).
     """
 
     def __init__(
-        self, path: str | os.PathLike, attrs: Mapping[str, object] | None = None, flush_rows: int = 256
+        self, path: str | os.PathLike, attrs: Mapping[str, object] | None = None, flush_rows: int = 256,
+        resume_rows: Mapping[str, int] | None = None,
     ):
         if int(flush_rows) < 1:
             raise ValueError(f"flush_rows must be >= 1, got {flush_rows}")
@@ -85,8 +90,41 @@ class RunFile:
         # group -> (index in the file of the first buffered row, buffered (time, row) pairs)
         self._buffers: dict[str, tuple[int, list[tuple[float, dict[str, np.ndarray]]]]] = {}
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        if resume_rows is not None:
+            self._resume(dict(resume_rows), attrs or {})
+            return
         with self._open("w") as file:
             _write_attrs(file, attrs or {})
+
+    def _resume(self, rows: dict[str, int], attrs: Mapping[str, object]) -> None:
+        if not self.path.is_file():
+            raise FileNotFoundError(f"{self.path}: no run file to resume")
+        with self._open("a") as file:
+            _write_attrs(file, attrs)
+            groups: list[str] = []
+            file.visititems(lambda name, obj: groups.append(name)
+                            if isinstance(obj, h5py.Group) and "time" in obj else None)
+            for group in groups:
+                h5group, keep = file[group], rows.get(group, 0)
+                series = [name for name, ds in h5group.items()
+                          if isinstance(ds, h5py.Dataset) and ds.maxshape and ds.maxshape[0] is None]
+                if keep > len(h5group["time"]):
+                    raise ValueError(f"{self.path}: group {group!r} has {len(h5group['time'])} rows, the "
+                                     f"checkpoint expects {keep}: the file is older than the checkpoint")
+                for name in series:
+                    if keep == 0:
+                        del h5group[name]
+                    else:
+                        h5group[name].resize(keep, axis=0)
+                if keep:
+                    self._schemas[group] = {name: (h5group[name].dtype, h5group[name].shape[1:])
+                                            for name in series if name != "time"}
+                    self._buffers[group] = (keep, [])
+
+    def row_counts(self) -> dict[str, int]:
+        """Rows of each time-series group in the file after a flush (what ``resume_rows`` takes)."""
+        self.flush()
+        return {group: start for group, (start, _) in self._buffers.items()}
 
     def _open(self, mode: str = "a") -> h5py.File:
         return h5py.File(self.path, mode, locking=False)

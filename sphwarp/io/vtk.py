@@ -142,14 +142,17 @@ class ParticleSeries:
 
     Frame ``i`` is written to ``<folder>/<name>_<i:05d>.vtp``; after every frame ``<name>.pvd`` is
     rewritten atomically to list all frames so far with their times, so the series on disk is valid
-    whenever the run stops. A new series starts at frame 0 and overwrites files of an earlier one.
+    whenever the run stops. A new series starts at frame 0 and overwrites files of an earlier one;
+    ``frames`` (time, file name) continues one instead (a restart: its frames stay, the next is
+    numbered after them).
     """
 
-    def __init__(self, folder: str | os.PathLike, name: str = "particles"):
+    def __init__(self, folder: str | os.PathLike, name: str = "particles",
+                 frames: Iterable[tuple[float, str]] = ()):
         self.folder = Path(folder)
         self.name = name
         self.folder.mkdir(parents=True, exist_ok=True)
-        self._frames: list[tuple[float, Path]] = []
+        self._frames: list[tuple[float, Path]] = [(float(t), self.folder / Path(f).name) for t, f in frames]
 
     @property
     def pvd_path(self) -> Path:
