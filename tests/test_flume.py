@@ -58,6 +58,36 @@ def test_gauge_on_known_surfaces(device, kernel):
     assert np.ptp(eta) > 0.09  # the cosine's crest-to-trough 0.1 m is seen
 
 
+@pytest.mark.parametrize("kernel", ["cubic", "wendland"])
+def test_velocity_probes_on_known_fields(device, kernel):
+    """Shepard interpolation (sphwarp.gauges.probe): a constant velocity is returned exactly (float32 rounding,
+    1e-6) wherever the kernel reaches fluid; a linear one exactly at interior points of lattice symmetry (the
+    odd moments of the weights vanish there; 1e-5 relative: float32 positions); the hydrostatic start
+    (rho_b from p = rho0 g (h - z) per particle) gives rho0 g (h - z) at interior points to 0.5 % (a linear
+    field again, up to the Tait curvature); coverage ~1 inside, and a probe above the water reads NaN."""
+    from sphwarp.gauges.probe import VelocityProbes
+
+    dp = 0.01
+    cfg, d, sc, solver = _gauge_solver(device, dp, kernel)
+    lattice = 0.5 * dp + dp * np.array([[50, 20], [20, 10], [70, 30]])  # particle centres, interior
+    pts = np.vstack([lattice, [[0.5, 0.45], [0.5 + 0.3 * dp, 0.2 + 0.2 * dp]]])
+    probes = VelocityProbes(solver, pts)
+    x = solver.state.x.numpy()
+    v = np.zeros((len(x), 2), dtype=np.float32)
+    v[:, 0], v[:, 1] = 0.3, -0.1
+    solver.state.v.assign(v)
+    vel, prs, cov = probes.sample()
+    np.testing.assert_allclose(vel[[0, 1, 2, 4]], [[0.3, -0.1]] * 4, rtol=1e-6)
+    assert np.isnan(vel[3]).all() and np.isnan(prs[3]) and cov[3] == 0.0
+    np.testing.assert_allclose(cov[:3], 1.0, atol=0.02)
+    v[:, 0] = 0.3 + 2.0 * x[:, 1] - 1.0 * x[:, 0]
+    solver.state.v.assign(v)
+    vel, prs, _ = probes.sample()
+    np.testing.assert_allclose(vel[:3, 0], 0.3 + 2.0 * lattice[:, 1] - lattice[:, 0], rtol=1e-5)
+    p_ref = cfg.physics.rho0 * d.g * (sc.fluid_top - pts[:3, 1])
+    np.testing.assert_allclose(prs[:3], p_ref, rtol=5e-3)
+
+
 def _flume_cfg(**over):
     cfg = load_config(ROOT / "configs" / "flume" / "quick.yaml", over)
     d = derive(cfg)
@@ -141,7 +171,8 @@ def test_flume_smoke_run(tmp_path):
     starts at the piston (the gauge at 0.8 m moves by more than 10 % of H/2) and summary holds the wave."""
     s = run_case(ROOT / "configs" / "flume" / "quick.yaml", tmp_path, device="cpu",
                  overrides={"tmax": 1.6, "dp": 0.04, "output.frame_interval": 0.4,
-                            "gauges.profile.times": [1.5], "gauges.height_spacing": 1.0})
+                            "gauges.profile.times": [1.5], "gauges.height_spacing": 1.0,
+                            "gauges.probes": [{"name": "P1", "x": 0.8, "z": 0.2}]})
     assert s["status"] == "completed", s["reason"]
     m = s["metrics"]
     assert m["wave"]["H"] == 0.08 and m["wave"]["L"] == pytest.approx(2.0) and m["wave"]["order"] == 2
@@ -155,6 +186,10 @@ def test_flume_smoke_run(tmp_path):
         assert len(t) > 50 and np.all(np.diff(t) > 0)
         assert np.nanmax(np.abs(eta)) > 0.1 * 0.04
         assert f["profiles/elevation"].shape[1] == len(f["profiles/x"])
+        p = f["probes/P1"]  # the probe under the gauge G1 at mid-depth: moves with the wave, always wet
+        assert p.attrs["x"] == 0.8 and p.attrs["z"] == 0.2 and p["velocity"].shape == (len(p["time"]), 2)
+        assert np.all(np.isfinite(p["velocity"][:])) and np.abs(p["velocity"][:, 0]).max() > 0.01
+        assert np.all(p["coverage"][:] > 0.9)
         assert "wave" in f.attrs
     assert (tmp_path / "flume.png").exists()
     assert json.loads((tmp_path / "summary.json").read_text())["metrics"]["wave"]["T"] > 1.2

@@ -164,6 +164,53 @@ def test_stokes2_broadcasts_over_x_and_t():
 # --- Stokes third order ---------------------------------------------------------------
 
 
+def _surface_residual(H, T=1.13, d=1.2):
+    """max |eta_t + u eta_x - w| at z = eta(x) over a wavelength (kinematic free-surface condition), with eta
+    from Eq. 1 and (u, w) from stokes2_velocity; derivatives by central differences."""
+    x, t, e = np.linspace(0.0, 2.0, 2001), 0.3, 1e-6
+    eta = waves.stokes2_elevation(x, t, H, T, d)
+    eta_t = (waves.stokes2_elevation(x, t + e, H, T, d) - waves.stokes2_elevation(x, t - e, H, T, d)) / (2 * e)
+    eta_x = (waves.stokes2_elevation(x + e, t, H, T, d) - waves.stokes2_elevation(x - e, t, H, T, d)) / (2 * e)
+    u, w = waves.stokes2_velocity(x, eta, t, H, T, d)
+    return np.abs(eta_t + u * eta_x - w).max()
+
+
+def test_stokes2_velocity_satisfies_the_surface_condition_to_second_order():
+    """A second-order solution leaves an O(H^3) residual in the kinematic surface condition: halving H divides
+    it by 8 (a wrong second-order velocity coefficient leaves O(H^2): a factor 4). Tolerance [7, 9]: the
+    O(H^4) terms shift the ratio by a few % at these steepnesses."""
+    r = [_surface_residual(H) for H in (0.04, 0.02, 0.01)]
+    assert 7.0 < r[0] / r[1] < 9.0 and 7.0 < r[1] / r[2] < 9.0
+
+
+def test_stokes2_velocity_is_irrotational_and_divergence_free_with_linear_limits():
+    """du/dz = dw/dx and du/dx + dw/dz = 0 (a potential flow) at interior points, to finite-difference accuracy;
+    deep water, small H: the largest u at the surface is a omega (linear theory, cosh kz / sinh kd -> 1)."""
+    H, T, d, e = 0.1, 1.13, 1.2, 1e-5
+    x, z, t = np.linspace(0.0, 2.0, 41), -0.4, 0.7
+    u = lambda x, z: waves.stokes2_velocity(x, z, t, H, T, d)[0]  # noqa: E731
+    w = lambda x, z: waves.stokes2_velocity(x, z, t, H, T, d)[1]  # noqa: E731
+    curl = (u(x, z + e) - u(x, z - e)) / (2 * e) - (w(x + e, z) - w(x - e, z)) / (2 * e)
+    div = (u(x + e, z) - u(x - e, z)) / (2 * e) + (w(x, z + e) - w(x, z - e)) / (2 * e)
+    scale = np.abs((u(x + e, z) - u(x - e, z)) / (2 * e)).max()
+    assert np.abs(curl).max() < 1e-6 * scale and np.abs(div).max() < 1e-6 * scale
+    Tdeep, a = 0.8, 1e-4  # kd = 6 at d = 1.2: tanh 1 - 1e-5
+    omega = 2 * np.pi / Tdeep
+    uu, _ = waves.stokes2_velocity(0.0, 0.0, np.linspace(0, Tdeep, 401), 2 * a, Tdeep, d)
+    assert uu.max() == pytest.approx(a * omega, rel=1e-3)
+
+
+def test_return_current_cancels_the_stokes_drift():
+    """A closed flume carries no net mass: the depth integral of the second-order Stokes drift
+    u_s(z) = a^2 omega k cosh 2k(z+d) / (2 sinh^2 kd) (Dean & Dalrymple Sect. 10.4) plus U d is zero."""
+    H, T, d = 0.1, 1.13, 1.2
+    k, omega, a = waves.wavenumber(T, d), 2 * np.pi / T, H / 2
+    z = np.linspace(-d, 0.0, 20001)
+    drift = a**2 * omega * k * np.cosh(2 * k * (z + d)) / (2 * np.sinh(k * d) ** 2)
+    flux = np.sum(0.5 * (drift[1:] + drift[:-1]) * np.diff(z))
+    assert waves.stokes_return_current(H, T, d) * d == pytest.approx(-flux, rel=1e-6)
+
+
 def test_stokes3_coefficients_match_fenton_forms_and_limits():
     # The tanh-based forms used in the code against Fenton's (1985) Table 1 in S = sech
     # 2kd: equal up to rounding of the hyperbolic functions (1e-12 relative).

@@ -32,6 +32,9 @@ gauges:
   interval: 0.02
   points:
     - {name: G1, x: 0.8}
+  probes:  # orbital velocity at x_bar, mid-depth and 0.1 m below still water (troughs reach 0.04 m)
+    - {name: P_mid, x: 1.6667, z: 0.2}
+    - {name: P_top, x: 1.6667, z: 0.3}
 output:
   frame_interval: 0.1
   diagnostics_interval: 0.05

@@ -22,6 +22,11 @@ Every default can be set in the config (`objectives`).
 
 The wave height along the flume comes from gauges every `gauges.height_spacing` m: H(x) = max - min
 of eta over [t_dev(x), min(t_ref(x), tmax)].
+
+Velocity probes (`gauges.probes`, `sphwarp.gauges.probe`) at (x, z) are compared over the same developed,
+reflection-free window [t_dev(x), min(t_ref(x), tmax)] with the second-order orbital velocity
+(`sphwarp.waves.stokes2_velocity`, z from the particles' still-water level): the relative RMS of u and of
+w (as F_T), the ratio of the crest-to-trough ranges, and the mean u against a closed flume's return current.
 """
 
 from __future__ import annotations
@@ -34,7 +39,16 @@ import numpy as np
 
 from ..geometry.flume import flume_layout
 from ..observers import Observer, next_multiple
-from ..waves import group_velocity, relative_rms, stokes2_elevation, stokes3_elevation, ursell_number, wavelength
+from ..waves import (
+    group_velocity,
+    relative_rms,
+    stokes2_elevation,
+    stokes2_velocity,
+    stokes3_elevation,
+    stokes_return_current,
+    ursell_number,
+    wavelength,
+)
 from .base import Case
 
 
@@ -67,6 +81,9 @@ class FlumeCase(Case):
         self.height_rows: tuple[list, list] = ([], [])
         self.profiles: list[tuple[float, np.ndarray]] = []
         self.profile_x = np.zeros(0)
+        # velocity probes: name -> (x, z) and the rows (time, velocity, pressure, coverage)
+        self.probe_at: dict[str, tuple[float, float]] = {}
+        self.probe_rows: dict[str, tuple[list, list, list, list]] = {}
 
     @classmethod
     def from_run(cls, run_dir) -> "FlumeCase":
@@ -97,15 +114,20 @@ class FlumeCase(Case):
                 case.profile_x = pr["x"][()]
                 if "time" in pr:
                     case.profiles = [(float(t), e) for t, e in zip(pr["time"][()], pr["elevation"][()])]
+            for name, g in f.get("probes", {}).items():
+                case.probe_at[name] = (float(g.attrs["x"]), float(g.attrs["z"]))
+                case.probe_rows[name] = tuple(list(g[k][()]) for k in ("time", "velocity", "pressure", "coverage"))
         return case
 
     def state_dict(self) -> dict:
-        return {"series": self.series, "height_rows": self.height_rows, "profiles": self.profiles}
+        return {"series": self.series, "height_rows": self.height_rows, "profiles": self.profiles,
+                "probe_rows": self.probe_rows}
 
     def load_state_dict(self, d: dict) -> None:
         self.series = {k: (list(t), list(e)) for k, (t, e) in d["series"].items()}
         self.height_rows = (list(d["height_rows"][0]), list(d["height_rows"][1]))
         self.profiles = list(d["profiles"])
+        self.probe_rows = {k: tuple(list(c) for c in rows) for k, rows in d["probe_rows"].items()}
 
     # ------------------------------------------------------------------------------------------
     def theory(self, x, t, order=None):
@@ -167,9 +189,16 @@ class FlumeCase(Case):
         self.profile_x = np.arange(x_min, x_max + 1e-9, pr.spacing or 2.0 * dp)
         times = sorted(set(pr.times) | {self.windows.t_bar})
         obs.append(_Profiles(self, lines(self.profile_x), [t for t in times if t <= self.cfg.tmax + 1e-9], h5))
+        if g.probes:
+            from ..gauges.probe import VelocityProbes
+
+            self.probe_at = {p.name: (p.x, p.z) for p in g.probes}
+            obs.append(_Probes(self, VelocityProbes(solver, [(p.x, p.z) for p in g.probes]), g.interval, h5))
         if h5 is not None:
             for name, x in zip(self.point_names, self.point_x):
                 h5.set_attrs(f"gauges/{name}", {"x": x})
+            for name, (x, z) in self.probe_at.items():
+                h5.set_attrs(f"probes/{name}", {"x": x, "z": z})
             h5.write_dataset("profiles/x", self.profile_x)
             if len(self.height_x):
                 h5.write_dataset("height_gauges/x", self.height_x)
@@ -227,6 +256,26 @@ class FlumeCase(Case):
                     out[j] = e.max() - e.min()
         return out
 
+    def probe_metrics(self, name: str) -> dict:
+        """A probe against the Stokes 2 orbital velocity over its developed, reflection-free window."""
+        x, z = self.probe_at[name]
+        t, vel, _, _ = (np.asarray(c, dtype=float) for c in self.probe_rows.get(name, ([], [], [], [])))
+        t0, t1 = float(self.t_dev(x)), float(min(self.t_ref(x), self.cfg.tmax))
+        out = {"x": x, "z": z, "window": [t0, t1], "u_rel_rms": None, "w_rel_rms": None}
+        if len(t) == 0:
+            return {**out, "reason": "no samples"}
+        sel = (t >= t0) & (t <= t1) & np.isfinite(vel).all(axis=1)
+        if sel.sum() < 4 or t[sel][-1] - t[sel][0] < self.T:
+            return {**out, "reason": f"less than a period of wet samples in [{t0:.2f}, {t1:.2f}] s; run longer (tmax) "
+                                     "or lower the probe below the troughs"}
+        u_th, w_th = stokes2_velocity(x, z - self.layout.fill_depth, t[sel], self.H, self.T, self.d,
+                                      phase=-self.cfg.wave.phase, g=self.g)
+        u, w = vel[sel, 0], vel[sel, -1]
+        return {**out, "u_rel_rms": relative_rms(u, u_th), "w_rel_rms": relative_rms(w, w_th),
+                "u_range_ratio": float(np.ptp(u) / np.ptp(u_th)), "w_range_ratio": float(np.ptp(w) / np.ptp(w_th)),
+                "u_mean": float(u.mean()), "u_return_current": float(stokes_return_current(self.H, self.T, self.d, self.g)),
+                "samples": int(sel.sum())}
+
     def metrics(self):
         fs, why_s = self.f_s()
         ft, why_t = self.f_t()
@@ -247,6 +296,8 @@ class FlumeCase(Case):
                 ok = np.isfinite(hx)
                 if ok.sum() >= 2 and self.height_x[ok][0] <= xq <= self.height_x[ok][-1]:
                     m[f"wave_height_at_{n}L"] = float(np.interp(xq, self.height_x[ok], hx[ok]))
+        if self.probe_at:
+            m["probes"] = {name: self.probe_metrics(name) for name in self.probe_at}
         return m
 
     # ------------------------------------------------------------------------------------------
@@ -293,6 +344,39 @@ class FlumeCase(Case):
         fig.tight_layout()
         path = out_dir / self.plot_name
         fig.savefig(path, dpi=110)
+        if self.probe_at:
+            self.plot_probes(out_dir, metrics.get("probes", {}))
+        return path
+
+    def plot_probes(self, out_dir: Path, metrics: dict) -> Path:
+        """probes.png: u and w at every probe against the Stokes 2 orbital velocity."""
+        from matplotlib.figure import Figure
+
+        names = list(self.probe_at)
+        fig = Figure(figsize=(10, 2.6 * len(names) + 0.6))
+        axes = np.atleast_2d(fig.subplots(len(names), 2, squeeze=False))
+        for row, name in zip(axes, names):
+            x, z = self.probe_at[name]
+            t, vel, _, _ = (np.asarray(c, dtype=float) for c in self.probe_rows.get(name, ([], [], [], [])))
+            if len(t) == 0:
+                continue
+            th = stokes2_velocity(x, z - self.layout.fill_depth, t, self.H, self.T, self.d, phase=-self.cfg.wave.phase,
+                                  g=self.g)
+            m = metrics.get(name, {})
+            window = m.get("window", [0.0, 0.0])
+            for ax, k, label in ((row[0], 0, "u"), (row[1], -1, "w")):
+                ax.plot(t, th[0 if k == 0 else 1], "k-", lw=1.2, label="Stokes 2")
+                ax.plot(t, vel[:, k], "r-", lw=1.0, label="sphwarp")
+                if window[1] > window[0]:
+                    ax.axvspan(*window, color="0.9", zorder=0, label="developed, no reflection")
+                err = m.get(f"{label}_rel_rms")
+                ax.set_title(f"{name} (x = {x:.2f} m, z = {z:.2f} m): {label}" + (f", rel. RMS {err:.3f}" if err else ""))
+                ax.set_xlabel("t [s]")
+                ax.set_ylabel(f"{label} [m/s]")
+                ax.legend(loc="upper left", fontsize=7)
+        fig.tight_layout()
+        path = out_dir / "probes.png"
+        fig.savefig(path, dpi=100)
         return path
 
 
@@ -308,7 +392,8 @@ def _label(ax, title, xlabel, legend_loc):
     ax.set_title(title)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("η [m]")
-    ax.legend(loc=legend_loc, fontsize=8)
+    if ax.get_legend_handles_labels()[0]:  # a panel left empty (a run too short for it) has no legend
+        ax.legend(loc=legend_loc, fontsize=8)
 
 
 class _PointGauges(Observer):
@@ -337,6 +422,24 @@ class _HeightGauges(Observer):
         self.case.height_rows[1].append(eta)
         if self.h5 is not None:
             self.h5.append("height_gauges", t, {"elevation": eta})
+        self.next_time = next_multiple(t, self.interval)
+
+
+class _Probes(Observer):
+    def __init__(self, case: FlumeCase, probes, interval, h5):
+        self.case, self.probes, self.interval, self.h5 = case, probes, interval, h5
+        for name in case.probe_at:
+            case.probe_rows[name] = ([], [], [], [])
+
+    def fire(self, t, steps, dt, view):
+        vel, prs, cov = self.probes.sample()
+        for j, name in enumerate(self.case.probe_at):
+            rows = self.case.probe_rows[name]
+            for col, val in zip(rows, (t, vel[j], float(prs[j]), float(cov[j]))):
+                col.append(val)
+            if self.h5 is not None:
+                self.h5.append(f"probes/{name}", t, {"velocity": vel[j], "pressure": float(prs[j]),
+                                                     "coverage": float(cov[j])})
         self.next_time = next_multiple(t, self.interval)
 
 

@@ -232,6 +232,14 @@ class PointGauge(_Strict):
     x: float = Field(..., description="position along the flume [m]")
 
 
+class Probe(_Strict):
+    """A velocity and pressure probe (DualSPHysics GaugeVelocity): Shepard-interpolated at a fixed point."""
+
+    name: str = Field(..., min_length=1, pattern=r"^[A-Za-z0-9_.-]+$", description="probe name (HDF5 group)")
+    x: float = Field(..., description="position along the flume [m]")
+    z: float = Field(..., gt=0.0, description="height above the flume bottom [m] (below the troughs for whole series)")
+
+
 class Profile(_Strict):
     """Line gauge: the spatial profile eta(x) at chosen times."""
 
@@ -252,6 +260,10 @@ class Gauges(_Strict):
     )
     mass_threshold: float = Field(
         0.5, gt=0.0, lt=1.0, description="surface where sum_b m_b W falls below this fraction of rho0 [-]"
+    )
+    probes: list[Probe] = Field(
+        default_factory=list, description="velocity and pressure probes, sampled with the point gauges; compared "
+        "with Stokes 2 orbital velocities in summary.json metrics.probes"
     )
     dz_factor: float = Field(0.25, gt=0.0, le=2.0, description="vertical sampling step of a gauge [dp]")
 

@@ -1,7 +1,7 @@
 """Wave theory for the numerical wave flume: NumPy only, SI units, vectorised over x, t.
 
 Linear dispersion; Stokes second-order (paper Eq. 1) and third-order (Fenton 1985)
-elevation; the Ursell number (Eq. 2) and validity checks; piston wavemaker motion from
+elevation; second-order orbital velocity and a closed flume's return current; the Ursell number (Eq. 2) and validity checks; piston wavemaker motion from
 the Biesel transfer function (Eq. 3), first order and second order after Madsen (1971).
 """
 
@@ -20,9 +20,11 @@ from .stokes import (
     StokesCoefficients,
     stokes2_elevation,
     stokes2_harmonic_amplitude,
+    stokes2_velocity,
     stokes3_coefficients,
     stokes3_elevation,
     stokes3_wavenumber,
+    stokes_return_current,
 )
 from .validity import WaveValidityWarning, check_validity, ursell_number, warn_validity
 from .wavemaker import (
@@ -57,6 +59,8 @@ __all__ = [
     "ramp_half_cosine",
     "stokes2_elevation",
     "stokes2_harmonic_amplitude",
+    "stokes2_velocity",
+    "stokes_return_current",
     "stokes3_coefficients",
     "stokes3_elevation",
     "stokes3_wavenumber",

@@ -108,6 +108,39 @@ def stokes2_elevation(x, t, H, T, d, phase=0.0, g=GRAVITY):
     return 0.5 * positive_array("H", H) * np.cos(theta) + harmonic * np.cos(2.0 * theta)
 
 
+def stokes2_velocity(x, z, t, H, T, d, phase=0.0, current=0.0, g=GRAVITY):
+    """Second-order Stokes orbital velocity (u, w) in m/s at x [m], z [m] (from still water, up; -d is
+    the bed), t [s] (broadcast), of the wave of :func:`stokes2_elevation`:
+
+    u = a omega cosh k(z+d) / sinh kd cos theta + (3/4) a^2 omega k cosh 2k(z+d) / sinh^4 kd cos 2 theta + U,
+    w = a omega sinh k(z+d) / sinh kd sin theta + (3/4) a^2 omega k sinh 2k(z+d) / sinh^4 kd sin 2 theta,
+
+    a = H / 2, theta = k x - omega t + phase, from the potential
+    phi = (a omega / k) cosh k(z+d) / sinh kd sin theta + (3/8) a^2 omega cosh 2k(z+d) / sinh^4 kd sin 2 theta
+    (Dean & Dalrymple 1991, Sect. 11.2). `current` U is a uniform Eulerian mean current, e.g. a closed
+    flume's return flow :func:`stokes_return_current`. Valid up to the surface eta (analytic continuation
+    of the potential above z = 0 at crests).
+    """
+    k = wavenumber(T, d, g)
+    omega = angular_frequency(T)
+    a = 0.5 * positive_array("H", H)
+    d = positive_array("d", d)
+    theta = _phase(k, x, t, T, phase)
+    zd = k * (np.asarray(z, dtype=float) + d)
+    s1, s4 = np.sinh(k * d), np.sinh(k * d) ** 4
+    u = a * omega * np.cosh(zd) / s1 * np.cos(theta) + 0.75 * a**2 * omega * k * np.cosh(2 * zd) / s4 * np.cos(2 * theta)
+    w = a * omega * np.sinh(zd) / s1 * np.sin(theta) + 0.75 * a**2 * omega * k * np.sinh(2 * zd) / s4 * np.sin(2 * theta)
+    return u + current, w
+
+
+def stokes_return_current(H, T, d, g=GRAVITY):
+    """Eulerian mean current in m/s of a wave in a closed flume, U = -g H^2 / (8 c d): the return flow that
+    carries the Stokes drift's mass flux E / c (E = rho g H^2 / 8) back, spread over the depth d (linear
+    theory; Dean & Dalrymple 1991, Sect. 10.4). Negative: against the wave."""
+    c = angular_frequency(T) / wavenumber(T, d, g)
+    return -g * positive_array("H", H) ** 2 / (8.0 * c * positive_array("d", d))
+
+
 def stokes3_wavenumber(H, T, d, zero_current="mass_transport", g=GRAVITY):
     """Wavenumber k in rad/m of Fenton's (1985) third-order dispersion relation.
 
