@@ -14,7 +14,7 @@ from sphwarp.cases.flume import FlumeCase
 from sphwarp.gauges.swl import SurfaceGauges
 from sphwarp.neighbors.cell_list import CODE_EXCLUDED
 from sphwarp.solver import Solver
-from sphwarp.waves import piston_stroke, relative_rms, stokes2_elevation
+from sphwarp.waves import piston_stroke, relative_rms, stokes2_elevation, stokes2_velocity
 
 
 def _gauge_solver(device, dp=0.01, kernel="cubic"):
@@ -109,6 +109,31 @@ def test_flume_scene_and_piston():
     S = float(piston_stroke(0.08, case.T, 0.4))
     assert np.ptp(x) == pytest.approx(S, rel=0.02)  # the Madsen term adds < 2 %
     assert case.L == pytest.approx(2.0, rel=1e-9)
+
+
+def test_probe_metrics_on_synthetic_signals():
+    """metrics.probes on a probe that reads the theory exactly: relative RMS 0, range ratios 1, mean u the
+    current it was given, mean pressure hydrostatic and its fluctuation 0 against linear theory; 90 % of the
+    velocity scores 0.1; a probe out of the water (NaN rows) or a run too short gives a reason instead."""
+    cfg, d, sc = _flume_cfg(tmax=30.0)
+    case = FlumeCase(cfg, d, sc)
+    x, z = 1.5, 0.25
+    case.probe_at = {"P": (x, z), "dry": (x, 0.45)}
+    t = np.arange(0.0, 30.0, 0.02)
+    zr, k, rho_g = z - case.layout.fill_depth, 2 * np.pi / case.L, cfg.physics.rho0 * case.g
+    p = rho_g * (case.theory(x, t, 2) * np.cosh(k * (zr + case.d)) / np.cosh(k * case.d) - zr)
+    for scale, expect in [(1.0, 0.0), (0.9, 0.1)]:
+        u, w = stokes2_velocity(x, zr, t, case.H, case.T, case.d, phase=-cfg.wave.phase, g=case.g)
+        vel = np.stack([scale * u - 0.01, scale * w], axis=1)
+        case.probe_rows = {"P": (list(t), list(vel), list(p), [1.0] * len(t)),
+                           "dry": (list(t), [np.full(2, np.nan)] * len(t), [np.nan] * len(t), [0.0] * len(t))}
+        m = case.metrics()["probes"]
+        assert m["P"]["w_rel_rms"] == pytest.approx(expect, abs=1e-9)
+        assert m["P"]["w_range_ratio"] == pytest.approx(scale, rel=1e-9)
+    assert m["P"]["u_mean"] == pytest.approx(-0.01 + 0.9 * np.mean(u[(t >= m["P"]["window"][0]) & (t <= m["P"]["window"][1])]))
+    assert m["P"]["p_dynamic_rel_rms"] == pytest.approx(0.0, abs=1e-9)
+    assert m["P"]["p_mean"] == pytest.approx(m["P"]["p_hydrostatic"], rel=0.01)
+    assert m["dry"]["u_rel_rms"] is None and "lower the probe" in m["dry"]["reason"]
 
 
 def test_still_water_level_when_dp_does_not_divide_the_depth(device):

@@ -26,7 +26,8 @@ of eta over [t_dev(x), min(t_ref(x), tmax)].
 Velocity probes (`gauges.probes`, `sphwarp.gauges.probe`) at (x, z) are compared over the same developed,
 reflection-free window [t_dev(x), min(t_ref(x), tmax)] with the second-order orbital velocity
 (`sphwarp.waves.stokes2_velocity`, z from the particles' still-water level): the relative RMS of u and of
-w (as F_T), the ratio of the crest-to-trough ranges, and the mean u against a closed flume's return current.
+w (as F_T), the ratio of the crest-to-trough ranges, and the mean u against a closed flume's return current;
+the mean pressure against hydrostatics, its fluctuation against linear theory rho g eta cosh k(z+d) / cosh kd.
 """
 
 from __future__ import annotations
@@ -72,6 +73,7 @@ class FlumeCase(Case):
         self.H, self.T, self.d = w.H, self.layout.period, cfg.flume.depth
         self.g = derived.g
         self.L = float(wavelength(self.T, self.d, self.g))
+        self.k_linear = 2.0 * math.pi / self.L
         self.cg = float(group_velocity(self.T, self.d, self.g))
         self.windows = self._windows()
         self.point_names: list[str] = []
@@ -271,7 +273,14 @@ class FlumeCase(Case):
         u_th, w_th = stokes2_velocity(x, z - self.layout.fill_depth, t[sel], self.H, self.T, self.d,
                                       phase=-self.cfg.wave.phase, g=self.g)
         u, w = vel[sel, 0], vel[sel, -1]
-        return {**out, "u_rel_rms": relative_rms(u, u_th), "w_rel_rms": relative_rms(w, w_th),
+        # pressure: hydrostatic mean, and the dynamic part against linear theory rho g eta cosh k(z+d) / cosh kd
+        zr, k = z - self.layout.fill_depth, self.k_linear
+        rho_g = self.cfg.physics.rho0 * self.g
+        p_sph = np.asarray(self.probe_rows[name][2], dtype=float)[sel]
+        p_dyn = rho_g * self.theory(x, t[sel], 2) * np.cosh(k * (zr + self.d)) / np.cosh(k * self.d)
+        pressure = {"p_mean": float(p_sph.mean()), "p_hydrostatic": float(-rho_g * zr),
+                    "p_dynamic_rel_rms": relative_rms(p_sph - p_sph.mean(), p_dyn - p_dyn.mean())}
+        return {**out, **pressure, "u_rel_rms": relative_rms(u, u_th), "w_rel_rms": relative_rms(w, w_th),
                 "u_range_ratio": float(np.ptp(u) / np.ptp(u_th)), "w_range_ratio": float(np.ptp(w) / np.ptp(w_th)),
                 "u_mean": float(u.mean()), "u_return_current": float(stokes_return_current(self.H, self.T, self.d, self.g)),
                 "samples": int(sel.sum())}
