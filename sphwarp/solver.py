@@ -57,7 +57,7 @@ class Solver:
         # [excluded, dt raised to dt_min, excluded because non-finite, density low, density high, out of domain]
         self.counters = wp.zeros(6, dtype=wp.int32, device=dev)
         self.cells = CellList(f.dim, n, self.model.cell_count, device=dev)
-        self._interact = interaction_kernel(f.dim, f.kernel, f.ddt, f.tensile)
+        self._interact = interaction_kernel(f.dim, f.kernel, f.ddt, f.tensile, f.fast_math)
         self._eos = eos_kernel(f.dim)
         self._predict, self._correct, self._finish = symplectic_kernels(f.dim, f.moving, f.damping)
         self._gather_state = reorder_kernels(f.dim)

@@ -127,3 +127,40 @@ def test_slot_order_is_only_a_relabelling(device):
     np.testing.assert_allclose(a["x"], b["x"], atol=1e-5)
     np.testing.assert_allclose(a["rho"], b["rho"], atol=1e-3)
     assert np.abs(a["v"]).max() > 0.05  # the column is collapsing: the particles did move
+
+
+def test_fast_math_only_on_cuda_and_switchable(monkeypatch):
+    """The pair loop's fast math (use_fast_math): on CUDA with SPHWARP_FAST_MATH=1, never on the CPU (clang's
+    -ffast-math may drop the non-finite tests that exclude broken particles), off without the variable."""
+    import types
+
+    from sphwarp.physics.interaction import use_fast_math
+
+    cuda, cpu = types.SimpleNamespace(is_cuda=True), types.SimpleNamespace(is_cuda=False)
+    monkeypatch.delenv("SPHWARP_FAST_MATH", raising=False)
+    assert not use_fast_math(cuda) and not use_fast_math(cpu)
+    monkeypatch.setenv("SPHWARP_FAST_MATH", "1")
+    assert use_fast_math(cuda) and not use_fast_math(cpu)
+    monkeypatch.setenv("SPHWARP_FAST_MATH", "0")
+    assert not use_fast_math(cuda)
+
+
+@pytest.mark.parametrize("kernel", ["cubic", "wendland"])
+def test_fast_math_pair_loop_matches_the_exact_one(kernel, device):
+    """The pair loop built with fast math (its own module, interaction_kernel(..., fast_math=True)) gives the
+    rates of the exact build: approximate division/sqrt/powers move each term by ~1e-7 relative, so 1e-4 of the
+    largest magnitude (the tolerance of test_interactions_match_reference) holds them."""
+    from sphwarp.physics.interaction import interaction_kernel
+
+    rng = np.random.default_rng(3)
+    cfg, d, sc, solver = _solver(_config(2, kernel, "fourtakas2019"), device)
+    _perturb(solver, sc, rng, 2, cfg.dp, exclude=range(5, len(sc.types), 29))
+    f = solver.model.features
+    solver._interact = interaction_kernel(f.dim, f.kernel, f.ddt, f.tensile, False)
+    exact = solver.rates()
+    solver._interact = interaction_kernel(f.dim, f.kernel, f.ddt, f.tensile, True)
+    assert solver._interact.module is not interaction_kernel(f.dim, f.kernel, f.ddt, f.tensile, False).module
+    fast = solver.rates()
+    for key in ("acc", "drho", "dt_terms"):
+        scale = np.abs(exact[key]).max()
+        np.testing.assert_allclose(fast[key], exact[key], atol=1e-4 * scale, rtol=0, err_msg=key)

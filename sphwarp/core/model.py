@@ -11,6 +11,7 @@ import warp as wp
 from ..config.derived import Derived
 from ..config.schema import Config
 from ..geometry.scene import TYPE_MOVING, Scene
+from ..physics.interaction import use_fast_math
 from .params import params_struct, vec_types
 
 
@@ -24,6 +25,7 @@ class Features:
     tensile: bool  # Monaghan (2000) artificial pressure in the momentum equation
     moving: bool
     damping: bool
+    fast_math: bool = False  # the pair loop compiled with fast math (CUDA only; sphwarp.physics.interaction)
 
 
 class Model:
@@ -34,7 +36,8 @@ class Model:
         damping = cfg.flume.damping if cfg.flume is not None else None
         self.features = Features(cfg.dim, cfg.physics.kernel, cfg.physics.density_diffusion,
                                  cfg.physics.tensile_correction,
-                                 bool(np.any(scene.types == TYPE_MOVING)), damping is not None)
+                                 bool(np.any(scene.types == TYPE_MOVING)), damping is not None,
+                                 use_fast_math(self.device))
         self.particle_count = len(scene.types)
         self.fluid_count = scene.n_fluid
         self.params = self._make_params(cfg, derived, scene)

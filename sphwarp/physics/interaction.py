@@ -33,16 +33,24 @@ wp.set_module_options({"enable_backward": False})  # forward-only kernels: no ad
 
 DDT_MODELS = ("none", "molteni2009", "fourtakas2019")
 
-# SPHWARP_FAST_MATH=1 compiles this module with fast math (approximate division, sqrt and powers on
-# CUDA); off by default, measured in benchmarks/RESULTS.md before it may become the default.
-if os.environ.get("SPHWARP_FAST_MATH") == "1":
-    wp.set_module_options({"fast_math": True})
+
+
+def use_fast_math(device) -> bool:
+    """Whether the pair loop is compiled with fast math on `device`: on CUDA with SPHWARP_FAST_MATH=1 in the
+    environment (nvcc's -use_fast_math: approximate division, sqrt and exp2/log2 powers, denormals flushed;
+    NaN and inf still propagate, so the exclusion of non-finite particles is unchanged), never on the CPU
+    (clang's -ffast-math assumes finite values and may drop those tests). DualSPHysics builds with fast math
+    (USE_FAST_MATH=YES in its makefiles). benchmarks/RESULTS.md (session 5, H100): +13 % steps/s at 219 k
+    particles, F of the H/dp 4 flume within the run-to-run noise; to become the CUDA default once this
+    per-kernel build (a module of its own) has been timed on the GPU as the module-wide one was."""
+    return bool(getattr(device, "is_cuda", False)) and os.environ.get("SPHWARP_FAST_MATH") == "1"
 
 
 @functools.lru_cache(maxsize=None)
-def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False):
+def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, fast_math: bool = False):
     """Build the interaction kernel for one feature set (memoised). `tensile` adds Monaghan's (2000)
-    artificial pressure to the momentum equation (`tensile_monaghan2000`); without it no code for it is generated."""
+    artificial pressure to the momentum equation (`tensile_monaghan2000`); without it no code for it is generated.
+    `fast_math` compiles it in a module of its own with fast math (see :func:`use_fast_math`)."""
     if ddt not in DDT_MODELS:
         raise ValueError(f"unknown density diffusion '{ddt}' (choose one of {DDT_MODELS})")
     vec, _ = vec_types(dim)
@@ -50,8 +58,9 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False):
     w_func, grad_factor = kernel_funcs(kernel)
     neighbor_cell_range = cell_range_func(dim)
     zc = dim - 1  # index of the vertical component
+    as_kernel = wp.kernel(module="unique", module_options={"fast_math": True}) if fast_math else wp.kernel
 
-    @wp.kernel
+    @as_kernel
     def compute_interactions(
         x: wp.array(dtype=vec), v: wp.array(dtype=vec), rho: wp.array(dtype=float), code: wp.array(dtype=wp.int32),
         prs: wp.array(dtype=float), cs: wp.array(dtype=float), cell_begin: wp.array(dtype=wp.int32), p: Params,
