@@ -163,6 +163,9 @@ SPHWARP_KEYS = {
 #: ``summary.json`` and the case plot follow the base config).
 CALIBRATION_OUTPUT = {"vtk": False, "progress": False, "checkpoint": False}
 
+#: Errors of each velocity probe (``gauges.probes``) that :func:`sphwarp_flume` returns as ``<probe>_<name>``.
+PROBE_OBJECTIVES = ("u_rel_rms", "w_rel_rms", "p_dynamic_rel_rms")
+
 #: Results of :func:`sphwarp_flume` that can serve as ``cost_key``.
 SPHWARP_COST_KEYS = ("wall_time_s", "particle_steps", "steps", "particles")
 
@@ -336,7 +339,10 @@ def sphwarp_flume(
     CPU; a Dask worker pinned to a GPU sees only it).
 
     Returned keys: ``F_S``, ``F_T`` (NaN when sphwarp computed none, with ``F_S_reason`` /
-    ``F_T_reason`` saying why, e.g. an empty window), ``status`` and ``reason`` of the run
+    ``F_T_reason`` saying why, e.g. an empty window), the same against each Stokes order
+    (``F_S_stokes2``, ``F_T_stokes3``, ...), for every velocity probe ``<probe>_u_rel_rms``,
+    ``<probe>_w_rel_rms`` and ``<probe>_p_dynamic_rel_rms`` (:data:`PROBE_OBJECTIVES`; any of these can be
+    a calibration objective), ``status`` and ``reason`` of the run
     (``unstable``, ``failed``, ``interrupted`` by the wall-time limit, or ``rejected`` by the
     estimate, make a failed design), ``steps_estimate``, ``particle_steps_estimate``,
     ``wall_time_s`` (the run loop's, without the scene build and kernel loading), ``steps``,
@@ -402,6 +408,21 @@ def sphwarp_flume(
                 or metrics.get("error")
                 or f"sphwarp's {config.case} case computes no {name}"
             )
+    # the same objectives against each Stokes order, and every velocity probe's errors (objective names a
+    # calibration may list, e.g. objectives: [F_S_stokes3, F_T_stokes3] or [F_T, P_mid_u_rel_rms])
+    for order in (2, 3):
+        by = (metrics.get("by_theory") or {}).get(f"stokes{order}") or {}
+        for name in ("F_S", "F_T"):
+            value = by.get(name)
+            result[f"{name}_stokes{order}"] = math.nan if value is None else float(value)
+            if value is None and f"{name}_reason" in result:
+                result[f"{name}_stokes{order}_reason"] = result[f"{name}_reason"]
+    for probe, pm in (metrics.get("probes") or {}).items():
+        for name in PROBE_OBJECTIVES:
+            value, key = pm.get(name), f"{probe}_{name}"
+            result[key] = math.nan if value is None else float(value)
+            if value is None:
+                result[f"{key}_reason"] = pm.get("reason") or f"probe {probe} computed no {name}"
     result["cost"] = float(result[cost_key])
     return result
 

@@ -100,6 +100,27 @@ def test_sphwarp_evaluator_runs_the_solver_api(tmp_path):
     assert resolved["output"]["vtk"] is False and resolved["output"]["progress"] is False
 
 
+def test_sphwarp_evaluator_returns_both_orders_and_probe_errors(tmp_path):
+    """Besides F_S / F_T the evaluator returns them against each Stokes order and every probe's errors, so a
+    calibration can list e.g. F_T_stokes3 or P1_u_rel_rms as objectives; they are the run's own metrics."""
+    from calib.evaluate import PROBE_OBJECTIVES, sphwarp_flume
+
+    base = TINY.parent / yaml.safe_load(TINY.read_text())["base_config"]
+    result = sphwarp_flume({"H_dp": 3.0}, workdir=str(tmp_path), base_config=str(base), device="cpu",
+                           overrides={"gauges.probes": [{"name": "P1", "x": 0.3, "z": 0.2}]}, output={"plot": False})
+    assert result["status"] == "completed"
+    metrics = json.loads((tmp_path / "summary.json").read_text())["metrics"]
+    for order in (2, 3):
+        for name in ("F_S", "F_T"):
+            assert result[f"{name}_stokes{order}"] == pytest.approx(metrics["by_theory"][f"stokes{order}"][name])
+    assert result["F_T"] == result["F_T_stokes2"]  # the config's theory is stokes2
+    probe = metrics["probes"]["P1"]
+    for name in PROBE_OBJECTIVES:
+        value = result[f"P1_{name}"]
+        assert (math.isnan(value) and f"P1_{name}_reason" in result) or value == pytest.approx(probe[name])
+    assert math.isfinite(result["P1_u_rel_rms"]) and result["P1_u_rel_rms"] > 0
+
+
 def test_sphwarp_failures_are_failed_designs_with_the_runs_reason(tmp_path):
     base = _quickstart()
     spec = EvaluatorSpec(

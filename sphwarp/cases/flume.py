@@ -24,7 +24,8 @@ The wave height along the flume comes from gauges every `gauges.height_spacing` 
 of eta over [t_dev(x), min(t_ref(x), tmax)].
 
 Velocity probes (`gauges.probes`, `sphwarp.gauges.probe`) at (x, z) are compared over the same developed,
-reflection-free window [t_dev(x), min(t_ref(x), tmax)] with the second-order orbital velocity
+reflection-free window [t_dev(x), min(t_ref(x), tmax)] (or `objectives.t_window` when set) with the
+second-order orbital velocity
 (`sphwarp.waves.stokes2_velocity`, z from the particles' still-water level): the relative RMS of u and of
 w (as F_T), the ratio of the crest-to-trough ranges, and the mean u against a closed flume's return current;
 the mean pressure against hydrostatics, its fluctuation against linear theory rho g eta cosh k(z+d) / cosh kd.
@@ -262,8 +263,11 @@ class FlumeCase(Case):
         """A probe against the Stokes 2 orbital velocity over its developed, reflection-free window."""
         x, z = self.probe_at[name]
         t, vel, _, _ = (np.asarray(c, dtype=float) for c in self.probe_rows.get(name, ([], [], [], [])))
-        t0, t1 = float(self.t_dev(x)), float(min(self.t_ref(x), self.cfg.tmax))
-        out = {"x": x, "z": z, "window": [t0, t1], "u_rel_rms": None, "w_rel_rms": None}
+        if self.cfg.objectives.t_window is not None:  # the time window the config sets for F_T
+            t0, t1 = (float(v) for v in self.cfg.objectives.t_window)
+        else:
+            t0, t1 = float(self.t_dev(x)), float(min(self.t_ref(x), self.cfg.tmax))
+        out = {"x": x, "z": z, "window": [t0, t1], "u_rel_rms": None, "w_rel_rms": None, "p_dynamic_rel_rms": None}
         if len(t) == 0:
             return {**out, "reason": "no samples"}
         sel = (t >= t0) & (t <= t1) & np.isfinite(vel).all(axis=1)
