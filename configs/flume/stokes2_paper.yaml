@@ -30,6 +30,9 @@ gauges:
     - {name: x5, x: 5.0}
     - {name: x10, x: 10.0}
     - {name: x15, x: 15.0}
+  probes:  # orbital velocity under the F_T gauge: mid-depth and 0.2 m below still water (troughs: 0.05 m)
+    - {name: P_mid, x: 5.0, z: 0.6}
+    - {name: P_top, x: 5.0, z: 1.0}
 output:
   frame_interval: 0.1
   diagnostics_interval: 0.05
