@@ -4,6 +4,7 @@
 # .ab_base/base.tar.xz` (ignored; carry it with .gpu and .gpu-pyd), then on the device after
 # .gpu/device-install.sh: `AB_KERNELS="cubic wendland" bash benchmarks/gpu_ab.sh`.
 # Trees alternate per kernel (base, new, base, new ...) so a drift of the card's clock shows as a spread.
+# Fast math is the CUDA default since session 5: `export SPHWARP_FAST_MATH=0` to compare with a commit before it.
 set -uo pipefail
 OUT=${OUT:-/tmp/out}
 base=/tmp/ab_base; mkdir -p $base; tar xJf .ab_base/base.tar.xz -C $base

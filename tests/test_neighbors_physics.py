@@ -130,19 +130,19 @@ def test_slot_order_is_only_a_relabelling(device):
 
 
 def test_fast_math_only_on_cuda_and_switchable(monkeypatch):
-    """The pair loop's fast math (use_fast_math): on CUDA with SPHWARP_FAST_MATH=1, never on the CPU (clang's
-    -ffast-math may drop the non-finite tests that exclude broken particles), off without the variable."""
+    """The pair loop's fast math (use_fast_math): CUDA by default, SPHWARP_FAST_MATH=0 turns it off, never on
+    the CPU (clang's -ffast-math may drop the non-finite tests that exclude broken particles)."""
     import types
 
     from sphwarp.physics.interaction import use_fast_math
 
     cuda, cpu = types.SimpleNamespace(is_cuda=True), types.SimpleNamespace(is_cuda=False)
     monkeypatch.delenv("SPHWARP_FAST_MATH", raising=False)
-    assert not use_fast_math(cuda) and not use_fast_math(cpu)
-    monkeypatch.setenv("SPHWARP_FAST_MATH", "1")
     assert use_fast_math(cuda) and not use_fast_math(cpu)
     monkeypatch.setenv("SPHWARP_FAST_MATH", "0")
     assert not use_fast_math(cuda)
+    monkeypatch.setenv("SPHWARP_FAST_MATH", "1")
+    assert use_fast_math(cuda) and not use_fast_math(cpu)
 
 
 @pytest.mark.parametrize("kernel", ["cubic", "wendland"])

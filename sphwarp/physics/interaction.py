@@ -36,14 +36,13 @@ DDT_MODELS = ("none", "molteni2009", "fourtakas2019")
 
 
 def use_fast_math(device) -> bool:
-    """Whether the pair loop is compiled with fast math on `device`: on CUDA with SPHWARP_FAST_MATH=1 in the
+    """Whether the pair loop is compiled with fast math on `device`: on CUDA unless SPHWARP_FAST_MATH=0 in the
     environment (nvcc's -use_fast_math: approximate division, sqrt and exp2/log2 powers, denormals flushed;
     NaN and inf still propagate, so the exclusion of non-finite particles is unchanged), never on the CPU
     (clang's -ffast-math assumes finite values and may drop those tests). DualSPHysics builds with fast math
-    (USE_FAST_MATH=YES in its makefiles). benchmarks/RESULTS.md (session 5, H100): +13 % steps/s at 219 k
-    particles, F of the H/dp 4 flume within the run-to-run noise; to become the CUDA default once this
-    per-kernel build (a module of its own) has been timed on the GPU as the module-wide one was."""
-    return bool(getattr(device, "is_cuda", False)) and os.environ.get("SPHWARP_FAST_MATH") == "1"
+    too (USE_FAST_MATH=YES in its makefiles). benchmarks/RESULTS.md (session 5, H100): +13 % steps/s at
+    219 k particles, F of the H/dp 4 flume within the run-to-run noise of F."""
+    return bool(getattr(device, "is_cuda", False)) and os.environ.get("SPHWARP_FAST_MATH", "1") != "0"
 
 
 @functools.lru_cache(maxsize=None)
