@@ -8,11 +8,12 @@ from dataclasses import asdict, dataclass
 from .schema import Config
 
 # Cost model of a step, used only for the wall-time estimate printed by `validate`; measured values live in
-# benchmarks/RESULTS.md. CPU (1 Warp thread of the dev machine): 1.7e5 particle-steps/s. CUDA (H100/H200,
-# the paper's flume with gauges, session 4): t_step = 326 us + 2.3 ns x particles, the fit of 2440 steps/s at
-# 36 k and 1203 at 219 k (within 8 % at 79 k and 137 k): small scenes are launch-bound.
+# benchmarks/RESULTS.md. CPU (1 Warp thread of the dev machine): 1.7e5 particle-steps/s. CUDA (H100, the
+# paper's flume with gauges and Wendland, session 5, one cell build per step, without fast math): t_step =
+# 272 us + 2.08 ns x particles, through 348 us at 36 k and 729 us at 219 k particles (fast math, the CUDA
+# default, is ~10 % faster: the estimate errs on the long side); small scenes are launch-bound.
 THROUGHPUT_ESTIMATE = {"cpu": 1.7e5}
-CUDA_STEP_S = (326e-6, 2.3e-9)  # (fixed seconds per step, seconds per particle per step)
+CUDA_STEP_S = (272e-6, 2.08e-9)  # (fixed seconds per step, seconds per particle per step)
 
 
 @dataclass(frozen=True)
