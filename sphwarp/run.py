@@ -371,7 +371,6 @@ class Simulation:
             _write_json(self.out / "summary.json", summary)
         return summary
 
-
     def _restore(self, ck: dict, observers: list[Observer]) -> None:
         """Put a checkpoint's state into the new solver, observers and case (same order as when written)."""
         states = ck["observers"]
