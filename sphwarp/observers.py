@@ -27,12 +27,20 @@ class View:
     def __init__(self, solver):
         self.solver = solver
         self._snap = None
+        self._cells = False
 
     @property
     def snapshot(self) -> dict:
         if self._snap is None:
             self._snap = self.solver.snapshot()
         return self._snap
+
+    def build_cells(self) -> None:
+        """The solver's cell list on the current state, built once for all the gauges of this event."""
+        if not self._cells:
+            s, m = self.solver.state, self.solver.model
+            self.solver.cells.build(s.xf, s.code, m.params)
+            self._cells = True
 
 
 class Observer:

@@ -416,7 +416,7 @@ class _PointGauges(Observer):
             case.series[name] = ([], [])
 
     def fire(self, t, steps, dt, view):
-        eta = self.lines.sample()
+        eta = self.lines.sample(view)
         for name, e in zip(self.case.point_names, eta):
             self.case.series[name][0].append(t)
             self.case.series[name][1].append(float(e))
@@ -430,7 +430,7 @@ class _HeightGauges(Observer):
         self.case, self.lines, self.interval, self.h5 = case, lines, interval, h5
 
     def fire(self, t, steps, dt, view):
-        eta = self.lines.sample()
+        eta = self.lines.sample(view)
         self.case.height_rows[0].append(t)
         self.case.height_rows[1].append(eta)
         if self.h5 is not None:
@@ -445,7 +445,7 @@ class _Probes(Observer):
             case.probe_rows[name] = ([], [], [], [])
 
     def fire(self, t, steps, dt, view):
-        vel, prs, cov = self.probes.sample()
+        vel, prs, cov = self.probes.sample(view)
         for j, name in enumerate(self.case.probe_at):
             rows = self.case.probe_rows[name]
             for col, val in zip(rows, (t, vel[j], float(prs[j]), float(cov[j]))):
@@ -462,7 +462,7 @@ class _Profiles(Observer):
         self.next_time = self.times[0] if self.times else math.inf
 
     def fire(self, t, steps, dt, view):
-        eta = self.lines.sample()
+        eta = self.lines.sample(view)
         self.case.profiles.append((t, eta))
         if self.h5 is not None:
             self.h5.append("profiles", t, {"elevation": eta})

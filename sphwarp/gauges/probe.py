@@ -89,10 +89,14 @@ class VelocityProbes:
         self._cov = wp.zeros(n, dtype=float, device=dev)
         self._kernel = probe_kernel(f.dim, f.kernel)
 
-    def sample(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(velocity, pressure, coverage) now (rebuilds the cell list on the current state)."""
+    def sample(self, view=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(velocity, pressure, coverage) now; the cell list is built on the current state here, or once per
+        event by `view` (`sphwarp.observers.View.build_cells`)."""
         s, m, c = self.solver.state, self.solver.model, self.solver.cells
-        c.build(s.xf, s.code, m.params)
+        if view is None:
+            c.build(s.xf, s.code, m.params)
+        else:
+            view.build_cells()
         wp.launch(self._kernel, dim=len(self.points), device=self.solver.device,
                   inputs=[s.xf, s.v, s.rho, s.code, c.sorted_index, c.cell_begin, m.params, self._points,
                           self.min_coverage, self._vel, self._prs, self._cov])

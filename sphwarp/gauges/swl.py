@@ -98,11 +98,15 @@ class SurfaceGauges:
         f = solver.model.features
         self._sample, self._find = gauge_kernels(f.dim, f.kernel)
 
-    def sample(self) -> np.ndarray:
-        """Elevation at every line for the solver's current state (rebuilds the cell list on it)."""
+    def sample(self, view=None) -> np.ndarray:
+        """Elevation at every line for the solver's current state; the cell list is built on it here, or once
+        per event by `view` (`sphwarp.observers.View.build_cells`) when the run loop passes one."""
         s, m, c = self.solver.state, self.solver.model, self.solver.cells
         dev = self.solver.device
-        c.build(s.xf, s.code, m.params)
+        if view is None:
+            c.build(s.xf, s.code, m.params)
+        else:
+            view.build_cells()
         wp.launch(self._sample, dim=len(self.x) * self.levels, device=dev,
                   inputs=[s.xf, s.code, c.sorted_index, c.cell_begin, m.params, self._x, self.y_mid,
                           self.z_lo, self.dz, self.levels, self._rho])
