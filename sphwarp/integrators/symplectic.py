@@ -170,7 +170,7 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False):
         dt_f = float(1.0e30)
         if dt_terms[0] > 0.0:
             dt_f = wp.sqrt(p.h / dt_terms[0])
-        dt_cv = p.h / (dt_terms[2] + p.h * dt_terms[1])
+        dt_cv = p.h / (dt_terms[2] + dt_terms[1])  # dt_terms[1] = max |mu_ab| = max |h v_ab . r_ab / (r_ab^2 + eta^2)|
         dt = p.cfl * wp.min(dt_f, dt_cv)
         if not (dt >= p.dt_min):
             dt = p.dt_min
