@@ -28,6 +28,8 @@ from .neighbors.cell_list import CellList
 from .neighbors.reorder import reorder_kernels
 from .physics.interaction import eos_kernel, interaction_kernel
 
+COUNTER_SLOTS = 7  # see Solver.counters
+
 
 class Solver:
     """Weakly-compressible SPH solver of one scene on one device."""
@@ -50,16 +52,22 @@ class Solver:
         self.prs = wp.zeros(n, dtype=float, device=dev)  # P / rho^2 of the current stage
         self.cs = wp.zeros(n, dtype=float, device=dev)   # sound speed of the current stage
         self.rhof = wp.zeros(n, dtype=float, device=dev)  # float32 density of the current stage (pair loop)
-        self.dt_terms = wp.zeros(3, dtype=float, device=dev)         # max |f|, max visc term, max c
-        self.dt = wp.array([derived.dt_cv0], dtype=float, device=dev)  # first step: CFL h / c0
+        form = f.formulation
+        self.dt_terms = wp.zeros(3, dtype=float, device=dev)         # max |f|, max visc term, max c (or max |v|)
+        # DualSPHysics's time step keeps the corrector's terms apart (each stage its own dt); else one set for both.
+        self._dt_terms_corrector = wp.zeros(3, dtype=float, device=dev) if form.timestep else self.dt_terms
+        # first step: CFL h / c0 (DualSPHysics: h / c0, its DtIni)
+        self.dt = wp.array([derived.h / derived.c0 if form.timestep else derived.dt_cv0], dtype=float, device=dev)
         self.time = wp.zeros(1, dtype=wp.float64, device=dev)
         self.steps = wp.zeros(1, dtype=wp.int64, device=dev)
-        # [excluded, dt raised to dt_min, excluded because non-finite, density low, density high, out of domain]
-        self.counters = wp.zeros(6, dtype=wp.int32, device=dev)
+        # [excluded, dt raised to dt_min, excluded because non-finite, density low, density high, out of domain,
+        #  moved too far in one stage (DualSPHysics's exclusion rule)]
+        self.counters = wp.zeros(COUNTER_SLOTS, dtype=wp.int32, device=dev)
         self.cells = CellList(f.dim, n, self.model.cell_count, device=dev)
-        self._interact = interaction_kernel(f.dim, f.kernel, f.ddt, f.tensile, f.fast_math)
-        self._eos = eos_kernel(f.dim)
-        self._predict, self._correct, self._finish = symplectic_kernels(f.dim, f.moving, f.damping)
+        self._interact = interaction_kernel(f.dim, f.kernel, f.ddt, f.tensile, f.fast_math, form)
+        self._eos = eos_kernel(f.dim, form.pressure_product)
+        self._predict, self._correct, self._finish = symplectic_kernels(f.dim, f.moving, f.damping, form.timestep,
+                                                                        form.exclusion)
         self._gather_state = reorder_kernels(f.dim)
         self._summary = fluid_summary_kernel(f.dim)
         self._summary_out = wp.zeros(SLOTS, dtype=wp.float64, device=dev)
@@ -75,13 +83,14 @@ class Solver:
         wp.launch(self._gather_state, dim=m.particle_count, device=dev,
                   inputs=[c.sorted_index, *src.arrays(), *dst.arrays()])
 
-    def _interactions(self, xf, v, rho, code) -> None:
-        """Rates into acc, drho and the dt maxima into dt_terms, for arrays in the order of the last `_sort`."""
+    def _interactions(self, xf, v, rho, code, dt_terms=None) -> None:
+        """Rates into acc, drho and the dt maxima into `dt_terms` (default self.dt_terms), for arrays in the order of
+        the last `_sort`."""
         m = self.model
         wp.launch(self._eos, dim=m.particle_count, device=self.device, inputs=[rho, m.params, self.rhof, self.prs, self.cs])
         wp.launch(self._interact, dim=m.particle_count, device=self.device,
                   inputs=[xf, v, self.rhof, code, self.prs, self.cs, self.cells.cell_begin, m.params,
-                          self.acc, self.drho, self.dt_terms])
+                          self.acc, self.drho, self.dt_terms if dt_terms is None else dt_terms])
 
     def step(self) -> None:
         """One symplectic step of the current dt (enqueued on the device, no synchronisation)."""
@@ -92,14 +101,20 @@ class Solver:
         self._interactions(q.xf, q.v, q.rho, q.code)
         wp.launch(self._predict, dim=m.particle_count, device=dev,
                   inputs=[q.x, q.v, q.rho, q.code, self.acc, self.drho, self.dt, self.time, m.params, q.pid, *motion,
-                          self.xf_half, self.v_half, self.rho_half])
-        # Corrector: rates at n + 1/2 in the same cells (codes change only in the corrector), sorted -> state.
-        self._interactions(self.xf_half, self.v_half, self.rho_half, q.code)
+                          self.xf_half, self.v_half, self.rho_half, self.counters])
+        # Corrector: rates at n + 1/2 in the same cells (codes change in the corrector, and in the predictor with
+        # DualSPHysics's exclusion rule), sorted -> state.
+        self._interactions(self.xf_half, self.v_half, self.rho_half, q.code, self._dt_terms_corrector)
         wp.launch(self._correct, dim=m.particle_count, device=dev,
                   inputs=[*q.arrays(), self.acc, self.drho, self.rho_half, self.dt, self.time, m.params, *motion,
                           *s.arrays(), self.counters])
-        wp.launch(self._finish, dim=1, device=dev,
-                  inputs=[self.dt, self.time, self.steps, self.dt_terms, self.counters, m.params])
+        self.finish_step()
+
+    def finish_step(self) -> None:
+        """Advance the clock by the current dt and set the next dt from the dt terms the stages reduced (enqueued)."""
+        wp.launch(self._finish, dim=1, device=self.device,
+                  inputs=[self.dt, self.time, self.steps, self.dt_terms, self._dt_terms_corrector, self.counters,
+                          self.model.params])
 
     def advance(self, n: int) -> None:
         """Enqueue `n` steps; on CUDA through a captured graph (the first call runs one step eagerly, then captures)."""
@@ -140,7 +155,7 @@ class Solver:
         return {"arrays": {k: a.numpy().copy() for k, a in zip(names, self.state.arrays())},
                 "dt": self.dt.numpy().copy(), "time": float(self.time.numpy()[0]),
                 "steps": int(self.steps.numpy()[0]), "counters": self.counters.numpy().copy(),
-                "dt_terms": self.dt_terms.numpy().copy()}
+                "dt_terms": self.dt_terms.numpy().copy(), "dt_terms_corrector": self._dt_terms_corrector.numpy().copy()}
 
     def load_state_dict(self, d: dict) -> None:
         """Restore a :meth:`state_dict` of a solver of the same scene (same particle count and layout)."""
@@ -154,8 +169,11 @@ class Solver:
         self.dt.assign(d["dt"])
         self.time.assign([d["time"]])
         self.steps.assign([d["steps"]])
-        self.counters.assign(d["counters"])
+        counters = np.zeros(COUNTER_SLOTS, dtype=np.int32)  # a checkpoint from before a counter was added has fewer
+        counters[:len(d["counters"])] = d["counters"]
+        self.counters.assign(counters)
         self.dt_terms.assign(d["dt_terms"])
+        self._dt_terms_corrector.assign(d.get("dt_terms_corrector", np.zeros(3, dtype=np.float32)))
 
     def counters_host(self) -> tuple[int, int]:
         """(excluded particles, steps whose dt was raised to dt_min); synchronises."""
@@ -165,8 +183,11 @@ class Solver:
     def exclusion_causes(self) -> dict[str, int]:
         """Excluded fluid particles by cause; synchronises."""
         c = self.counters.numpy()
-        return {"non_finite": int(c[2]), "density_below_min": int(c[3]), "density_above_max": int(c[4]),
-                "left_domain": int(c[5])}
+        out = {"non_finite": int(c[2]), "density_below_min": int(c[3]), "density_above_max": int(c[4]),
+               "left_domain": int(c[5])}
+        if self.model.features.formulation.exclusion:
+            out["moved_too_far"] = int(c[6])
+        return out
 
     def interaction_pairs(self) -> int:
         """Ordered pairs (a, b), a != b, of active particles closer than the support 2h at the current

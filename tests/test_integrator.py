@@ -30,7 +30,7 @@ def test_density_keeps_increments_below_float32_resolution(device):
     for _ in range(2000):
         wp.launch(predict, dim=n, device=solver.device,
                   inputs=[s.x, s.v, s.rho, s.code, solver.acc, solver.drho, solver.dt, solver.time, m.params, s.pid,
-                          *motion, solver.xf_half, solver.v_half, solver.rho_half])
+                          *motion, solver.xf_half, solver.v_half, solver.rho_half, solver.counters])
         wp.launch(correct, dim=n, device=solver.device,  # in place: the out arrays are the state itself
                   inputs=[*s.arrays(), solver.acc, solver.drho, solver.rho_half, solver.dt, solver.time,
                           m.params, *motion, *s.arrays(), solver.counters])

@@ -83,8 +83,7 @@ def test_dt_terms_and_next_dt_of_two_approaching_particles(device, speed):
     terms = solver.rates()["dt_terms"]
     np.testing.assert_allclose(terms, [f, mu, c], rtol=1e-4)
     solver.dt_terms.assign(terms)
-    wp.launch(solver._finish, dim=1, device=solver.device,
-              inputs=[solver.dt, solver.time, solver.steps, solver.dt_terms, solver.counters, solver.model.params])
+    solver.finish_step()
     dt_f, dt_cv = math.sqrt(h / f), h / (c + mu)
     expect = cfg.physics.cfl * min(dt_f, dt_cv)
     assert solver.dt.numpy()[0] == pytest.approx(expect, rel=1e-5)
@@ -98,7 +97,6 @@ def test_finish_step_raises_dt_to_dt_min_and_counts(device):
     """A dt below physics.dt_min is raised to it and counted in counters[1]."""
     cfg, d, solver = _two_particles(device)
     solver.dt_terms.assign(np.array([1.0e12, 0.0, 1.0], dtype=np.float32))  # sqrt(h / 1e12) ~ 2e-7 s, times CFL
-    wp.launch(solver._finish, dim=1, device=solver.device,
-              inputs=[solver.dt, solver.time, solver.steps, solver.dt_terms, solver.counters, solver.model.params])
+    solver.finish_step()
     assert solver.dt.numpy()[0] == pytest.approx(cfg.physics.dt_min, rel=1e-6)
     assert solver.counters.numpy()[1] == 1

@@ -63,12 +63,24 @@ class Physics(_Strict):
         1.0, ge=0.0, le=10.0,
         description="multiplier of alpha for fluid–boundary pairs [-] (DualSPHysics ViscoBoundFactor)",
     )
-    tensile_correction: bool = Field(
-        False,
+    tensile_correction: Optional[bool] = Field(
+        None,
         description="Monaghan (2000) artificial pressure as DualSPHysics applies it to the cubic spline "
-                    "(0.01 P/rho^2 for P > 0, 0.2 |P|/rho^2 for P < 0, times (W(r)/W(h/1.5))^4); off by default: "
-                    "it slows the cubic's pairing in a still tank but wrecks a progressive wave at coefh 1.8 "
-                    "(benchmarks/RESULTS.md, Session 3)",
+                    "(0.01 P/rho^2 for P > 0, 0.2 |P|/rho^2 for P < 0, times (W(r)/W(h/1.5))^4); default: off in the "
+                    "sphwarp formulation (it slows the cubic's pairing in a still tank but damages a progressive wave "
+                    "at coefh 1.8, benchmarks/RESULTS.md), on with the cubic spline alone in the dualsphysics one",
+    )
+    formulation: Literal["sphwarp", "dualsphysics"] = Field(
+        "sphwarp",
+        description="pair terms and step: sphwarp (DESIGN.md: P_a/rho_a^2 + P_b/rho_b^2, local sound speeds, Eq. 17 "
+                    "as printed) or dualsphysics (DualSPHysics 5.4's choices, each listed in docs/formulations.md)",
+    )
+    dualsphysics_terms: Optional[list[Literal[
+        "continuity_density_ratio", "pressure_product", "viscosity_c0", "timestep", "tensile_cubic", "ddt_dbc",
+        "exclusion"]]] = Field(
+        None,
+        description="apply only these of DualSPHysics's choices (to measure one difference at a time; "
+                    "docs/formulations.md); default: none in the sphwarp formulation, all in the dualsphysics one",
     )
     density_diffusion: Literal["none", "molteni2009", "fourtakas2019"] = Field(
         "none", description="density-diffusion term: none, Molteni & Colagrossi 2009, or Fourtakas et al. 2019"
@@ -79,6 +91,18 @@ class Physics(_Strict):
         1e-7, gt=0.0,
         description="smallest time step [s]; a smaller computed dt is raised to it and counted (DualSPHysics DtMin)",
     )
+
+    @model_validator(mode="after")
+    def _tensile_as_dualsphysics(self):
+        terms = self.dualsphysics_terms if self.dualsphysics_terms is not None else (
+            ["tensile_cubic"] if self.formulation == "dualsphysics" else [])
+        if "tensile_cubic" in terms and self.tensile_correction is not None:
+            if self.tensile_correction != (self.kernel == "cubic"):
+                raise ValueError(
+                    f"physics.tensile_correction = {self.tensile_correction} contradicts DualSPHysics's rule (on with the "
+                    f"cubic spline, off with Wendland; kernel here: {self.kernel}); leave tensile_correction out, or "
+                    "choose physics.formulation: sphwarp (or drop tensile_cubic from physics.dualsphysics_terms)")
+        return self
 
 
 # --------------------------------------------------------------------------------------------------

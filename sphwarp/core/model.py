@@ -11,6 +11,7 @@ import warp as wp
 from ..config.derived import Derived
 from ..config.schema import Config
 from ..geometry.scene import TYPE_MOVING, Scene
+from ..physics.formulation import Formulation
 from ..physics.interaction import use_fast_math
 from .params import params_struct, vec_types
 
@@ -26,6 +27,7 @@ class Features:
     moving: bool
     damping: bool
     fast_math: bool = False  # the pair loop compiled with fast math (CUDA only; sphwarp.physics.interaction)
+    formulation: Formulation = Formulation()  # which of DualSPHysics's choices are made (sphwarp.physics.formulation)
 
 
 class Model:
@@ -34,10 +36,11 @@ class Model:
     def __init__(self, cfg: Config, derived: Derived, scene: Scene, device=None):
         self.device = wp.get_device(device)
         damping = cfg.flume.damping if cfg.flume is not None else None
+        form = Formulation.of(cfg.physics)
         self.features = Features(cfg.dim, cfg.physics.kernel, cfg.physics.density_diffusion,
-                                 cfg.physics.tensile_correction,
+                                 form.tensile(cfg.physics.kernel, cfg.physics.tensile_correction),
                                  bool(np.any(scene.types == TYPE_MOVING)), damping is not None,
-                                 use_fast_math(self.device))
+                                 use_fast_math(self.device), form)
         self.particle_count = len(scene.types)
         self.fluid_count = scene.n_fluid
         self.params = self._make_params(cfg, derived, scene)
@@ -100,6 +103,7 @@ class Model:
         p.domain_max = vec(*d.domain_max)
         p.grid_origin = vec(*d.domain_min)
         p.inv_cell = 1.0 / d.cell_size
+        p.move_limit = 0.9 * d.cell_size  # DualSPHysics's MovLimit (exclusion term of the dualsphysics formulation)
         p.nx, p.ny, p.nz = d.cells
         p.motion_t0, p.motion_inv_dt, p.motion_samples = 0.0, 1.0, 2
         p.moving_start = 0

@@ -54,6 +54,7 @@ def params_struct(dim: int):
         domain_max: vec
         grid_origin: vec         # lower corner of the cell grid [m]
         inv_cell: float          # 1 / cell size [1/m]
+        move_limit: float        # largest displacement per stage before a particle is excluded [m] (dualsphysics)
         nx: int                  # cells per axis (ny = 1 in 2D)
         ny: int
         nz: int

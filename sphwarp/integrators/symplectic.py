@@ -16,6 +16,12 @@ dt_cv = h / (max_a c_a + max_ab |h v_ab . r_ab / (r_ab^2 + eta^2)|); raised to d
 
 In the corrector, fluid particles whose density leaves [rho_min, rho_max], that leave the domain, or
 whose values are not finite are excluded (code 3) and counted.
+
+DualSPHysics's choices (`sphwarp.physics.formulation`): `timestep` computes each stage's dt from that stage's
+terms, dt_f = sqrt(h / max_a |dv_a/dt - g|), dt_cv = h / (max(c0, 10 max_a |v_a|) + h max_ab max(v_ab . r_ab /
+(r_ab^2 + eta^2), 0)), and the step's dt as the smaller (JSphGpu::DtVariable, ComputeStep_Sym); `exclusion`
+checks the predictor's half step too and excludes a particle displaced by more than `move_limit` (0.9 of a
+cell) along any axis in one stage (DualSPHysics's MovLimit).
 """
 
 
@@ -30,9 +36,10 @@ wp.set_module_options({"enable_backward": False})  # forward-only kernels: no ad
 
 
 @functools.lru_cache(maxsize=None)
-def symplectic_kernels(dim: int, moving: bool, damping: bool = False):
+def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: bool = False, exclusion_dsph: bool = False):
     """(predictor, corrector, finish_step) kernels for a dimension, with or without moving boundaries
-    and a velocity-damping zone (v <- v exp(-beta(x) dt), beta = beta_max xi^2, xi the position in the zone)."""
+    and a velocity-damping zone (v <- v exp(-beta(x) dt), beta = beta_max xi^2, xi the position in the zone);
+    `dt_dsph` and `exclusion_dsph` select DualSPHysics's time step and exclusion rules."""
     vec, vecd = vec_types(dim)
     Params = params_struct(dim)
 
@@ -60,6 +67,28 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False):
     def to_float(xd: vecd):
         return vec(xd)
 
+    @wp.func
+    def exclusion_cause(rho_new: wp.float64, v_new: vec, xf_new: vec, step: vecd, p: Params):
+        """0 if a fluid particle stays, else why it is excluded: 2 non-finite, 3 density below rho_min, 4 above
+        rho_max, 5 left the domain, 6 moved more than move_limit along an axis in one stage (`exclusion_dsph`)."""
+        cause = int(0)
+        if not (wp.isfinite(rho_new) and wp.isfinite(v_new) and wp.isfinite(xf_new)):
+            cause = 2
+        elif rho_new < wp.float64(p.rho_min):
+            cause = 3
+        elif rho_new > wp.float64(p.rho_max):
+            cause = 4
+        else:
+            for k in range(dim):
+                if xf_new[k] < p.domain_min[k] or xf_new[k] > p.domain_max[k]:
+                    cause = 5
+            if wp.static(exclusion_dsph):
+                if cause == 0:
+                    for k in range(dim):
+                        if wp.abs(step[k]) > wp.float64(p.move_limit):
+                            cause = 6
+        return cause
+
     @wp.kernel
     def integrate_predictor(
         x: wp.array(dtype=vecd), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64), code: wp.array(dtype=wp.int32),
@@ -68,14 +97,29 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False):
         pid: wp.array(dtype=wp.int32), x0: wp.array(dtype=vecd), body: wp.array(dtype=wp.int32),
         table_disp: wp.array(dtype=vecd), table_vel: wp.array(dtype=vec),
         xf_half: wp.array(dtype=vec), v_half: wp.array(dtype=vec), rho_half: wp.array(dtype=wp.float64),
+        counters: wp.array(dtype=wp.int32),
     ):
         i = wp.tid()
         hdt = 0.5 * dt_arr[0]
         c = code[i]
         if c == CODE_FLUID:
-            xf_half[i] = to_float(x[i] + vecd(v[i] * hdt))
-            v_half[i] = v[i] + acc[i] * hdt
-            rho_half[i] = rho[i] + wp.float64(drho[i] * hdt)
+            step = vecd(v[i] * hdt)
+            xf_new = to_float(x[i] + step)
+            v_new = v[i] + acc[i] * hdt
+            rho_new = rho[i] + wp.float64(drho[i] * hdt)
+            if wp.static(exclusion_dsph):  # DualSPHysics checks the predictor's half step too
+                cause = exclusion_cause(rho_new, v_new, xf_new, step, p)
+                if cause != 0:  # frozen where it was, without velocity; the corrector sees the code
+                    code[i] = CODE_EXCLUDED
+                    v[i] = vec()
+                    xf_new = to_float(x[i])
+                    v_new = vec()
+                    rho_new = rho[i]
+                    wp.atomic_add(counters, 0, 1)
+                    wp.atomic_add(counters, cause, 1)
+            xf_half[i] = xf_new
+            v_half[i] = v_new
+            rho_half[i] = rho_new
         elif c == CODE_EXCLUDED:
             xf_half[i] = to_float(x[i])
             v_half[i] = v[i]
@@ -121,20 +165,10 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False):
             if wp.static(damping):
                 xi = wp.clamp((float(x[i][0]) - p.damp_x0) / (p.damp_x1 - p.damp_x0), 0.0, 1.0)
                 v_try = v_try * wp.exp(-p.damp_beta * xi * xi * dt)
-            x_try = x[i] + vecd((v[i] + v_try) * (0.5 * dt))
+            step = vecd((v[i] + v_try) * (0.5 * dt))
+            x_try = x[i] + step
             xf_try = to_float(x_try)
-            # Exclusion causes, counted separately: 2 non-finite, 3 density below rho_min, 4 above rho_max, 5 left the domain.
-            cause = int(0)
-            if not (wp.isfinite(rho_new) and wp.isfinite(v_try) and wp.isfinite(xf_try)):
-                cause = 2
-            elif rho_new < wp.float64(p.rho_min):
-                cause = 3
-            elif rho_new > wp.float64(p.rho_max):
-                cause = 4
-            else:
-                for k in range(dim):
-                    if xf_try[k] < p.domain_min[k] or xf_try[k] > p.domain_max[k]:
-                        cause = 5
+            cause = exclusion_cause(rho_new, v_try, xf_try, step, p)  # counted by cause
             if cause == 0:
                 x_new = x_try
                 xn = xf_try
@@ -161,23 +195,35 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False):
         code_out[i] = c_new
         pid_out[i] = pid[i]
 
+    @wp.func
+    def stage_dt(terms: wp.array(dtype=float), p: Params):
+        """min(dt_f, dt_cv) of one set of reduced terms [max |f|, viscous term, max c (or max |v|)]."""
+        dt_f = float(1.0e30)
+        if terms[0] > 0.0:
+            dt_f = wp.sqrt(p.h / terms[0])
+        if wp.static(dt_dsph):  # terms[1] = max max(v.r / (r^2 + eta^2), 0), terms[2] = max |v|
+            dt_cv = p.h / (wp.max(p.c0, 10.0 * terms[2]) + p.h * terms[1])
+        else:  # terms[1] = max |mu_ab| = max |h v_ab . r_ab / (r_ab^2 + eta^2)|, terms[2] = max c
+            dt_cv = p.h / (terms[2] + terms[1])
+        return wp.min(dt_f, dt_cv)
+
     @wp.kernel
     def finish_step(dt_arr: wp.array(dtype=float), time: wp.array(dtype=wp.float64), steps: wp.array(dtype=wp.int64),
-                    dt_terms: wp.array(dtype=float), counters: wp.array(dtype=wp.int32), p: Params):
-        """Advance the clock by this step's dt, then set the next dt from the reduced terms (Eq. 17)."""
+                    dt_terms: wp.array(dtype=float), dt_terms_corrector: wp.array(dtype=float),
+                    counters: wp.array(dtype=wp.int32), p: Params):
+        """Advance the clock by this step's dt, then set the next dt from the reduced terms (Eq. 17): of both
+        stages together (one array), or with `dt_dsph` the smaller of each stage's own dt (two arrays)."""
         time[0] = time[0] + wp.float64(dt_arr[0])
         steps[0] = steps[0] + wp.int64(1)
-        dt_f = float(1.0e30)
-        if dt_terms[0] > 0.0:
-            dt_f = wp.sqrt(p.h / dt_terms[0])
-        dt_cv = p.h / (dt_terms[2] + dt_terms[1])  # dt_terms[1] = max |mu_ab| = max |h v_ab . r_ab / (r_ab^2 + eta^2)|
-        dt = p.cfl * wp.min(dt_f, dt_cv)
+        dt = p.cfl * stage_dt(dt_terms, p)
+        if wp.static(dt_dsph):
+            dt = wp.min(dt, p.cfl * stage_dt(dt_terms_corrector, p))
         if not (dt >= p.dt_min):
             dt = p.dt_min
             counters[1] = counters[1] + 1
         dt_arr[0] = dt
-        dt_terms[0] = 0.0
-        dt_terms[1] = 0.0
-        dt_terms[2] = 0.0
+        for k in range(3):
+            dt_terms[k] = 0.0
+            dt_terms_corrector[k] = 0.0
 
     return integrate_predictor, integrate_corrector, finish_step

@@ -64,3 +64,15 @@ def ddt_fourtakas2019(rho_a: float, rho_b: float, z_a: float, z_b: float, dot_r_
     so a fluid at hydrostatic rest feels no diffusion. g > 0 is the magnitude of gravity along -z."""
     rho_h = rho0 * (wp.pow(1.0 + rho0_g_over_b * (z_b - z_a), inv_gamma) - 1.0)
     return delta_h_c0 * 2.0 * (rho_b - rho_a + rho_h) * (-dot_r_gradw) / (r2 + eta2) * vol_b
+
+
+@wp.func
+def ddt_fourtakas2019_dsph(rho_a: float, rho_b: float, z_a: float, z_b: float, dot_r_gradw: float, r2: float,
+                           eta2: float, vol_b: float, delta_h_c0: float, rho0: float, rho0_g_over_b: float,
+                           inv_gamma: float):
+    """Fourtakas et al. (2019) density diffusion in DualSPHysics's form (its DDT2): the hydrostatic difference is
+    rho0 ((1 + rho0 g (z_a - z_b) / B)^(1/gamma) - 1), subtracted from (rho_b - rho_a); `ddt_fourtakas2019` adds
+    rho0 ((1 + rho0 g (z_b - z_a) / B)^(1/gamma) - 1) instead. The two agree to first order in
+    rho0 g (z_a - z_b) / B (~1e-3 over a kernel support) and differ in the second."""
+    drho_h = rho0 * (wp.pow(1.0 + rho0_g_over_b * (z_a - z_b), inv_gamma) - 1.0)
+    return delta_h_c0 * 2.0 * (rho_b - rho_a - drho_h) * (-dot_r_gradw) / (r2 + eta2) * vol_b

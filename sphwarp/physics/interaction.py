@@ -12,7 +12,13 @@ Particles are stored in cell order (see `sphwarp.neighbors.reorder`), one thread
 neighbours of a row of cells are one contiguous range of slots. Fluid and boundary particles are
 told apart by their code (0 fluid), not by index. Boundary particles (DBC, Crespo et al. 2007) interact with fluid neighbours only and get just the
 continuity term; fluid particles interact with fluid and boundary neighbours. Kernels are generated
-per feature set (dimension, kernel, density diffusion): what a scene does not use is not compiled.
+per feature set (dimension, kernel, density diffusion, formulation): what a scene does not use is not compiled.
+
+The `dualsphysics` formulation (`sphwarp.physics.formulation`, each choice a switch) changes, in this stage:
+continuity sum_b m_b v_ab . grad_a W_ab rho_a / rho_b; momentum (P_a + P_b) / (rho_a rho_b) (the EOS stage then
+stores P instead of P / rho^2); cbar_ab = c0 in Pi_ab; the dt terms max_a |dv_a/dt - g|,
+max_ab max(v_ab . r_ab / (r^2 + eta^2), 0) over all pairs and max_a |v_a| of the fluid; no density diffusion for
+a fluid particle with a boundary neighbour, Fourtakas's hydrostatic term in DualSPHysics's form.
 """
 
 
@@ -25,9 +31,11 @@ import warp as wp
 from ..core.params import params_struct, vec_types
 from ..kernels.eos import tait_state
 from ..kernels.smoothing import kernel_funcs
-from ..kernels.terms import ddt_fourtakas2019, ddt_molteni2009, tensile_monaghan2000, viscosity_monaghan1992
+from ..kernels.terms import (ddt_fourtakas2019, ddt_fourtakas2019_dsph, ddt_molteni2009, tensile_monaghan2000,
+                             viscosity_monaghan1992)
 from ..core.codes import CODE_EXCLUDED, CODE_FLUID
 from ..neighbors.cell_list import cell_range_func
+from .formulation import Formulation
 
 wp.set_module_options({"enable_backward": False})  # forward-only kernels: no adjoints generated
 
@@ -46,12 +54,16 @@ def use_fast_math(device) -> bool:
 
 
 @functools.lru_cache(maxsize=None)
-def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, fast_math: bool = False):
+def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, fast_math: bool = False,
+                       form: Formulation = Formulation()):
     """Build the interaction kernel for one feature set (memoised). `tensile` adds Monaghan's (2000)
     artificial pressure to the momentum equation (`tensile_monaghan2000`); without it no code for it is generated.
-    `fast_math` compiles it in a module of its own with fast math (see :func:`use_fast_math`)."""
+    `fast_math` compiles it in a module of its own with fast math (see :func:`use_fast_math`); `form` selects
+    DualSPHysics's choices (`sphwarp.physics.formulation`)."""
     if ddt not in DDT_MODELS:
         raise ValueError(f"unknown density diffusion '{ddt}' (choose one of {DDT_MODELS})")
+    ratio, product, visc_c0, dt_dsph = form.continuity_density_ratio, form.pressure_product, form.viscosity_c0, form.timestep
+    ddt_dbc = form.ddt_dbc and ddt != "none"
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
     w_func, grad_factor = kernel_funcs(kernel)
@@ -80,6 +92,8 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
         prs_a = prs[a]
         c_a = cs[a]
         visc_max = float(0.0)
+        ddt_a = float(0.0)  # density diffusion, held back while a boundary neighbour may still cancel it (ddt_dbc)
+        walled = int(0)
 
         xlo, xhi, ylo, yhi, zlo, zhi = neighbor_cell_range(xa, p)
         for cz in range(zlo, zhi + 1):
@@ -104,32 +118,71 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
                     if fluid_b:
                         m_b = p.mass_fluid
                     dot_r_gradw = wp.dot(r, gradw)
-                    drho_a += m_b * wp.dot(vab, gradw)
+                    if wp.static(ratio):
+                        drho_a += m_b * wp.dot(vab, gradw) * (rho_a / rho_b)
+                    else:
+                        drho_a += m_b * wp.dot(vab, gradw)
+                    dot_vr = wp.dot(vab, r)
+                    if wp.static(dt_dsph):  # every pair, receding ones only count (the maximum starts at 0)
+                        visc_max = wp.max(visc_max, dot_vr / (r2 + p.eta2))
                     if fluid_a:
-                        dot_vr = wp.dot(vab, r)
                         mu = p.h * dot_vr / (r2 + p.eta2)  # Monaghan's mu_ab, also the dt term
-                        visc_max = wp.max(visc_max, wp.abs(mu))
+                        if wp.static(not dt_dsph):
+                            visc_max = wp.max(visc_max, wp.abs(mu))
                         alpha = p.alpha
                         if not fluid_b:
                             alpha = p.alpha_bound
-                        pi_ab = viscosity_monaghan1992(mu, 0.5 * (c_a + cs[b]), 0.5 * (rho_a + rho_b), alpha)
+                        if wp.static(visc_c0):
+                            pi_ab = viscosity_monaghan1992(mu, p.c0, 0.5 * (rho_a + rho_b), alpha)
+                        else:
+                            pi_ab = viscosity_monaghan1992(mu, 0.5 * (c_a + cs[b]), 0.5 * (rho_a + rho_b), alpha)
                         prs_b = prs[b]
-                        pterm = prs_a + prs_b + pi_ab
+                        if wp.static(product):
+                            pterm = (prs_a + prs_b) / (rho_a * rho_b) + pi_ab
+                        else:
+                            pterm = prs_a + prs_b + pi_ab
                         if wp.static(tensile):
-                            pterm += tensile_monaghan2000(prs_a, prs_b, w_func(rr * p.inv_h, p.sigma), p.inv_w_deltap)
+                            w_ab = w_func(rr * p.inv_h, p.sigma)
+                            if wp.static(product):  # the EOS stage stored P: the correction takes P / rho^2
+                                pterm += tensile_monaghan2000(prs_a / (rho_a * rho_a), prs_b / (rho_b * rho_b), w_ab,
+                                                              p.inv_w_deltap)
+                            else:
+                                pterm += tensile_monaghan2000(prs_a, prs_b, w_ab, p.inv_w_deltap)
                         acc_a -= m_b * pterm * gradw
-                        if wp.static(ddt == "molteni2009"):
+                        if wp.static(ddt_dbc):
+                            if not fluid_b:
+                                walled = 1
+                        if wp.static(ddt == "molteni2009" and not ddt_dbc):
                             if fluid_b:
                                 drho_a += ddt_molteni2009(rho_a, rho_b, dot_r_gradw, r2, p.eta2, m_b / rho_b, p.delta_h_c0)
-                        if wp.static(ddt == "fourtakas2019"):
+                        if wp.static(ddt == "fourtakas2019" and not ddt_dbc):
                             if fluid_b:
                                 drho_a += ddt_fourtakas2019(rho_a, rho_b, xa[zc], x[b][zc], dot_r_gradw, r2, p.eta2,
                                                             m_b / rho_b, p.delta_h_c0, p.rho0, p.rho0_g_over_b, p.inv_gamma)
+                        if wp.static(ddt == "molteni2009" and ddt_dbc):
+                            if fluid_b:
+                                ddt_a += ddt_molteni2009(rho_a, rho_b, dot_r_gradw, r2, p.eta2, m_b / rho_b, p.delta_h_c0)
+                        if wp.static(ddt == "fourtakas2019" and ddt_dbc):
+                            if fluid_b:
+                                ddt_a += ddt_fourtakas2019_dsph(rho_a, rho_b, xa[zc], x[b][zc], dot_r_gradw, r2, p.eta2,
+                                                                m_b / rho_b, p.delta_h_c0, p.rho0, p.rho0_g_over_b,
+                                                                p.inv_gamma)
+        if wp.static(ddt_dbc):
+            if walled == 0:
+                drho_a += ddt_a
         if fluid_a:
+            if wp.static(dt_dsph):  # DualSPHysics: |dv/dt| without gravity, and the fastest fluid particle
+                wp.atomic_max(dt_terms, 0, wp.length(acc_a))
+                wp.atomic_max(dt_terms, 2, wp.length(va))
             acc_a += p.gravity
-            wp.atomic_max(dt_terms, 0, wp.length(acc_a))
+            if wp.static(not dt_dsph):
+                wp.atomic_max(dt_terms, 0, wp.length(acc_a))
             wp.atomic_max(dt_terms, 1, visc_max)
-        wp.atomic_max(dt_terms, 2, c_a)
+        if wp.static(dt_dsph):
+            if not fluid_a:
+                wp.atomic_max(dt_terms, 1, visc_max)
+        else:
+            wp.atomic_max(dt_terms, 2, c_a)
         acc[a] = acc_a
         drho[a] = drho_a
 
@@ -137,10 +190,10 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
 
 
 @functools.lru_cache(maxsize=None)
-def eos_kernel(dim: int):
+def eos_kernel(dim: int, pressure_product: bool = False):
     """Per-particle Tait state before an interaction stage (paper Eq. 12-14), evaluated in float64 from
     the float64 density (`tait_state`) and stored in float32: rho itself (the pair loop's copy),
-    prs = P / rho^2 and c.
+    prs = P / rho^2 (P itself with `pressure_product`, DualSPHysics's (P_a + P_b) / (rho_a rho_b)) and c.
     The pair loop reads them instead of evaluating a power per pair."""
     Params = params_struct(dim)
 
@@ -151,7 +204,10 @@ def eos_kernel(dim: int):
         r = rho[i]
         press, c = tait_state(r, wp.float64(p.rho0), wp.float64(p.b), wp.float64(p.c0), wp.float64(p.gamma))
         rhof[i] = float(r)
-        prs[i] = float(press / (r * r))
+        if wp.static(pressure_product):
+            prs[i] = float(press)
+        else:
+            prs[i] = float(press / (r * r))
         cs[i] = float(c)
 
     return particle_eos
