@@ -1,10 +1,46 @@
 """A brute-force NumPy implementation of the interaction stage (DESIGN.md §2), for tests.
 
-Written from the formulas, independently of the Warp kernels: O(n^2) pairs, float64."""
+Written from the formulas, independently of sphwarp (nothing of it is imported, the smoothing kernels
+included): O(n^2) pairs, float64."""
+
+import math
 
 import numpy as np
 
-from sphwarp.kernels.smoothing import kernel_dwdr_numpy, kernel_w_numpy
+
+def _sigma(kind, dim, h):
+    """Kernel normalisation: cubic spline 10/(7 pi h^2) in 2D, 1/(pi h^3) in 3D (Monaghan & Lattanzio 1985);
+    Wendland C2 7/(4 pi h^2) in 2D, 21/(16 pi h^3) in 3D (DESIGN.md §2)."""
+    if kind == "cubic":
+        return 10.0 / (7.0 * math.pi * h * h) if dim == 2 else 1.0 / (math.pi * h**3)
+    if kind == "wendland":
+        return 7.0 / (4.0 * math.pi * h * h) if dim == 2 else 21.0 / (16.0 * math.pi * h**3)
+    raise ValueError(kind)
+
+
+def kernel_w(kind, dim, r, h):
+    """W(r, h) of one pair distance r >= 0; support 2h."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0
+    if kind == "cubic":
+        shape = 1.0 - 1.5 * q**2 + 0.75 * q**3 if q < 1.0 else 0.25 * (2.0 - q) ** 3
+    else:
+        shape = (1.0 - 0.5 * q) ** 4 * (2.0 * q + 1.0)
+    return _sigma(kind, dim, h) * shape
+
+
+def kernel_dwdr(kind, dim, r, h):
+    """dW/dr of one pair distance r >= 0, differentiated by hand: cubic sigma/h (-3 q + 9/4 q^2) for q < 1,
+    -3/4 sigma/h (2 - q)^2 for 1 <= q < 2; Wendland C2 -5 q sigma/h (1 - q/2)^3 for q < 2."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0
+    if kind == "cubic":
+        shape = -3.0 * q + 2.25 * q**2 if q < 1.0 else -0.75 * (2.0 - q) ** 2
+    else:
+        shape = -5.0 * q * (1.0 - 0.5 * q) ** 3
+    return _sigma(kind, dim, h) / h * shape
 
 
 def interactions_reference(x, v, rho, n_fluid, excluded, *, kind, dim, h, mass, rho0, b, gamma, c0, alpha,
@@ -18,7 +54,7 @@ def interactions_reference(x, v, rho, n_fluid, excluded, *, kind, dim, h, mass, 
     press = b * ((rho / rho0) ** gamma - 1.0)
     c = c0 * (rho / rho0) ** (0.5 * (gamma - 1.0))
     tens = np.where(press > 0, 0.01, -0.2) * press / rho**2
-    w_deltap = kernel_w_numpy(kind, dim, np.array(h / 1.5), h)
+    w_deltap = kernel_w(kind, dim, h / 1.5, h)
     acc = np.zeros((n, dim))
     drho = np.zeros(n)
     visc_max = 0.0
@@ -36,7 +72,7 @@ def interactions_reference(x, v, rho, n_fluid, excluded, *, kind, dim, h, mass, 
             if r2 >= 4 * h * h:
                 continue
             rr = np.sqrt(r2)
-            gradw = r / rr * kernel_dwdr_numpy(kind, dim, np.array([rr]), h)[0]
+            gradw = r / rr * kernel_dwdr(kind, dim, rr, h)
             vab = v[a] - v[bb]
             drho[a] += mass * vab @ gradw
             if fa:
@@ -47,7 +83,7 @@ def interactions_reference(x, v, rho, n_fluid, excluded, *, kind, dim, h, mass, 
                 pi = -al * 0.5 * (c[a] + c[bb]) * mu / (0.5 * (rho[a] + rho[bb])) if dvr < 0 else 0.0
                 pterm = press[a] / rho[a] ** 2 + press[bb] / rho[bb] ** 2 + pi
                 if tensile:
-                    pterm += (tens[a] + tens[bb]) * (kernel_w_numpy(kind, dim, np.array(rr), h) / w_deltap) ** 4
+                    pterm += (tens[a] + tens[bb]) * (kernel_w(kind, dim, rr, h) / w_deltap) ** 4
                 acc[a] -= mass * pterm * gradw
                 if ddt != "none" and fb:
                     diff = rho[bb] - rho[a]

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 import warp as wp
 
+from sph_reference import kernel_dwdr as ref_kernel_dwdr, kernel_w as ref_kernel_w
 from sphwarp.kernels.smoothing import KERNELS, kernel_dwdr_numpy, kernel_funcs, kernel_sigma, kernel_w_numpy
 from sphwarp.kernels.terms import tensile_coefficient, tensile_monaghan2000
 
@@ -71,12 +72,15 @@ def test_sigma_hand_values(kind, dim):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_numpy_hand_values(kind, dim):
     """NumPy W and dW/dr at q = 0, 0.5, 1, 1.5, 1.99, 2 equal the hand values (float64: rtol 1e-10, the
-    cancellation in 2 - q at q = 1.99 costs ~1e-14); zero at and beyond 2h."""
+    cancellation in 2 - q at q = 1.99 costs ~1e-14); zero at and beyond 2h. So do the test reference's own
+    closed forms (tests/sph_reference.py), which the interaction test relies on."""
     h = 0.37
     q, w, dw, _ = _hand(kind, dim, h)
     np.testing.assert_allclose(kernel_w_numpy(kind, dim, q * h, h), w, rtol=1e-10, atol=0)
     np.testing.assert_allclose(kernel_dwdr_numpy(kind, dim, q * h, h), dw, rtol=1e-10, atol=0)
     assert kernel_w_numpy(kind, dim, np.array([2.5 * h]), h).tolist() == [0.0]
+    np.testing.assert_allclose([ref_kernel_w(kind, dim, r, h) for r in q * h], w, rtol=1e-10, atol=0)
+    np.testing.assert_allclose([ref_kernel_dwdr(kind, dim, r, h) for r in q * h], dw, rtol=1e-10, atol=0)
 
 
 def _warp_eval(kind, r, h, sigma, device):

@@ -101,7 +101,9 @@ def test_interactions_match_reference(dim, kernel, ddt, tensile, device):
     np.testing.assert_allclose(got_acc, acc, rtol=0, atol=1e-4 * np.abs(acc).max())
     np.testing.assert_allclose(got_drho, drho, rtol=0, atol=1e-4 * np.abs(drho).max())
     np.testing.assert_allclose(terms, [acemax, viscmax, cmax], rtol=1e-4)
-    assert np.abs(drho[sc.n_fluid:]).max() > 0  # boundary particles do get the continuity term
+    # The kernel's own boundary rates (DBC particles obey the continuity equation), on the fluid's scale, so that
+    # the comparison above covers them.
+    assert np.abs(got_drho[sc.n_fluid:][~excl[sc.n_fluid:]]).max() > 0.1 * np.abs(got_drho).max()
 
 
 def test_slot_order_is_only_a_relabelling(device):
