@@ -46,6 +46,7 @@ def test_corners_are_the_box():
     assert ov["dp"] == pytest.approx(0.0064) and ov["physics.cfl"] == 0.1
 
 
+@pytest.mark.characterisation
 def test_stable_corner_completes(tmp_path):
     """coefsound 10, alpha 0.03, coefh 2.0, CFL 0.1 (the most dissipative, best-resolved corner at
     the cheaper sound speed) runs 0.3 s to the end with no particle excluded and no dt raised to
@@ -53,7 +54,10 @@ def test_stable_corner_completes(tmp_path):
     affords: it must be None with the reason. F_S is moved to t_bar = 0.3 s over x in [0.2, 2.2] m:
     there the wave has only started at the piston, so the profile is nearly still water against a
     full Stokes wave and F_S must be finite and close to 1 (still water scores exactly 1); the band
-    [0.7, 1.3] fails a gauge that reads nonsense or a surface that blew up."""
+    [0.7, 1.3] fails a gauge that reads nonsense or a surface that blew up.
+
+    Characterisation: that this corner stays stable is an observed outcome of the current solver, not a
+    reference; the test pins it so that a change of the stability envelope shows."""
     c = Corner(3.5, 10.0, 0.03, 2.0, 0.1)
     row = _run(c, tmp_path, 0.3, **{"objectives.t_bar": 0.3})
     assert row["status"] == "completed", row["reason"]
@@ -64,13 +68,17 @@ def test_stable_corner_completes(tmp_path):
     assert check_run_folder(row["folder"]) == []
 
 
+@pytest.mark.characterisation
 def test_unstable_corner_is_diagnosed(tmp_path):
     """coefsound 30, alpha 0.001, coefh 0.5, CFL 0.5 blows up: with h = 0.71 dp the kernel barely
     reaches the nearest neighbours, the boundary stops repelling and fluid particles leave the
     domain; the run stops once more than 1 % of them are excluded (observed on the CPU: 27 of 2142
     left the domain at t = 0.62 s, step 5293). The test asserts the diagnosis, not the exact step:
     status unstable before tmax = 0.8 s, a reason naming the count and the cause, the causes in
-    summary.json adding up to the excluded count, and data so far intact in files that pass the check."""
+    summary.json adding up to the excluded count, and data so far intact in files that pass the check.
+
+    Characterisation: that this corner blows up, and by particles leaving the domain, is observed behaviour
+    pinned so that the diagnosis path has a real unstable run to work on; no reference says it must."""
     c = Corner(3.5, 30.0, 0.001, 0.5, 0.5)
     row = _run(c, tmp_path, 0.8)
     assert row["status"] == "unstable", (row["status"], row["reason"])

@@ -52,11 +52,15 @@ def test_wendland_keeps_the_lattice(device):
     assert np.mean(nn < 0.7) == 0.0
 
 
+@pytest.mark.characterisation
 @pytest.mark.parametrize("tensile", [False, True])
 def test_cubic_spline_pairs_at_coefh_1_8(device, tensile):
     """The cubic spline at h = 2.55 dp pairs, with or without DualSPHysics's tensile correction (which only
     slows it): most interior particles get a neighbour closer than 0.7 dp within 0.5 s. Reproducing the known
-    instability is the check; were it to vanish, the cubic's formulation would have changed."""
+    instability is the check; were it to vanish, the cubic's formulation would have changed.
+
+    Characterisation: the literature says that the cubic pairs here, not how fast; the thresholds (over half
+    the interior below 0.7 dp, median below 0.7 dp, by 0.5 s) pin this code's observed pairing rate."""
     nn = _nearest_over_dp("cubic", device, tensile)
     assert np.mean(nn < 0.7) > 0.5
     assert np.median(nn) < 0.7
