@@ -17,7 +17,8 @@ def test_tait_reference_values():
 
 
 def test_warp_eos_and_sound_speed(device):
-    """Warp pressure equals NumPy (rtol 1e-5); c^2 equals dP/drho by central difference (rtol 1e-3)."""
+    """Warp pressure equals NumPy (rtol 1e-5); pressure and sound speed equal the hand values at 1.01 rho0
+    (float64: rtol 1e-12); c^2 equals dP/drho by central difference (rtol 1e-3)."""
     c0, rho0, gamma = 40.0, 1000.0, 7.0
     b = c0 * c0 * rho0 / gamma
 
@@ -38,3 +39,6 @@ def test_warp_eos_and_sound_speed(device):
     dpdrho = (pressure_tait_numpy(rho + d, rho0, b, gamma) - pressure_tait_numpy(rho - d, rho0, b, gamma)) / (2 * d)
     np.testing.assert_allclose(c.numpy() ** 2, dpdrho, rtol=1e-3)
     assert c.numpy()[10] == pytest.approx(c0, rel=1e-6)
+    # hand values at rho = 1010 (index 12): P = B (1.01^7 - 1) = 0.0721353521 B, c = c0 1.01^3 = 41.21204 m/s
+    assert p.numpy()[12] == pytest.approx(b * 0.07213535210701, rel=1e-12)
+    assert c.numpy()[12] == pytest.approx(41.21204, rel=1e-12)
