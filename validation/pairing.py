@@ -28,10 +28,10 @@ sys.path.insert(0, str(ROOT))
 
 from sphwarp.api import Solver, build_scene, derive, load_config  # noqa: E402
 
-VARIANTS = {
-    "cubic": {"physics.kernel": "cubic", "physics.tensile_correction": False},
-    "cubic+tensile": {"physics.kernel": "cubic", "physics.tensile_correction": True},
-    "wendland": {"physics.kernel": "wendland"},
+VARIANTS = {  # in the sphwarp formulation, where the tensile correction is a free choice
+    "cubic": {"physics.kernel": "cubic", "physics.tensile_correction": False, "physics.formulation": "sphwarp"},
+    "cubic+tensile": {"physics.kernel": "cubic", "physics.tensile_correction": True, "physics.formulation": "sphwarp"},
+    "wendland": {"physics.kernel": "wendland", "physics.formulation": "sphwarp"},
 }
 
 

@@ -19,7 +19,8 @@ wave:
   generation: madsen2
   ramp_periods: 2.0
 physics:
-  kernel: cubic
+  kernel: wendland            # as configs/flume/stokes2_paper.yaml (why: there)
+  formulation: dualsphysics
   coefh: 1.80
   coefsound: 15.8
   alpha: 3.54e-3
