@@ -338,9 +338,12 @@ def sphwarp_flume(
     (``evaluator_options``) set all of these, and ``device`` (None: CUDA when present, else the
     CPU; a Dask worker pinned to a GPU sees only it).
 
-    Returned keys: ``F_S``, ``F_T`` (NaN when sphwarp computed none, with ``F_S_reason`` /
-    ``F_T_reason`` saying why, e.g. an empty window), the same against each Stokes order
-    (``F_S_stokes2``, ``F_T_stokes3``, ...), for every velocity probe ``<probe>_u_rel_rms``,
+    Returned keys: ``F_S``, ``F_T`` (in the base config's ``objectives`` convention, default RMS-normalised
+    with the piston's phase; NaN when sphwarp computed none, with ``F_S_reason`` / ``F_T_reason`` saying
+    why, e.g. an empty window), the same against each Stokes order (``F_S_stokes2``, ``F_T_stokes3``,
+    ...), ``F_S_paper``, ``F_T_paper`` in the paper's convention (normalised by H, piston phase:
+    ``sphwarp.cases.flume.PAPER_CONVENTION``) against the config's theory and ``F_S_paper_stokes3``, ... against
+    each order, for every velocity probe ``<probe>_u_rel_rms``,
     ``<probe>_w_rel_rms`` and ``<probe>_p_dynamic_rel_rms`` (:data:`PROBE_OBJECTIVES`; any of these can be
     a calibration objective), ``status`` and ``reason`` of the run
     (``unstable``, ``failed``, ``interrupted`` by the wall-time limit, or ``rejected`` by the
@@ -399,24 +402,22 @@ def sphwarp_flume(
         "dp": float(config.dp),
         **estimates,
     }
+    # F_S, F_T (the config's convention and theory), the same against each Stokes order and in the paper's
+    # convention, and every velocity probe's errors (objective names a calibration may list, e.g.
+    # objectives: [F_S_paper, F_T_paper], [F_S_stokes3, F_T_stokes3] or [F_T, P_mid_u_rel_rms])
+    by_theory = metrics.get("by_theory") or {}
+    paper = (metrics.get("by_convention") or {}).get(metrics.get("paper_convention")) or {}
     for name in ("F_S", "F_T"):
-        value = metrics.get(name)
-        result[name] = math.nan if value is None else float(value)
-        if value is None:
-            result[f"{name}_reason"] = (
-                metrics.get(f"{name}_reason")
-                or metrics.get("error")
-                or f"sphwarp's {config.case} case computes no {name}"
-            )
-    # the same objectives against each Stokes order, and every velocity probe's errors (objective names a
-    # calibration may list, e.g. objectives: [F_S_stokes3, F_T_stokes3] or [F_T, P_mid_u_rel_rms])
-    for order in (2, 3):
-        by = (metrics.get("by_theory") or {}).get(f"stokes{order}") or {}
-        for name in ("F_S", "F_T"):
-            value = by.get(name)
-            result[f"{name}_stokes{order}"] = math.nan if value is None else float(value)
-            if value is None and f"{name}_reason" in result:
-                result[f"{name}_stokes{order}_reason"] = result[f"{name}_reason"]
+        values = {name: metrics.get(name), f"{name}_paper": metrics.get(f"{name}_paper")}
+        for order in (2, 3):
+            values[f"{name}_stokes{order}"] = (by_theory.get(f"stokes{order}") or {}).get(name)
+            values[f"{name}_paper_stokes{order}"] = (paper.get(f"stokes{order}") or {}).get(name)
+        reason = (metrics.get(f"{name}_reason") or metrics.get("error")
+                  or f"sphwarp's {config.case} case computes no {name}")
+        for key, value in values.items():
+            result[key] = math.nan if value is None else float(value)
+            if value is None:
+                result[f"{key}_reason"] = reason
     for probe, pm in (metrics.get("probes") or {}).items():
         for name in PROBE_OBJECTIVES:
             value, key = pm.get(name), f"{probe}_{name}"

@@ -101,8 +101,10 @@ def test_sphwarp_evaluator_runs_the_solver_api(tmp_path):
 
 
 def test_sphwarp_evaluator_returns_both_orders_and_probe_errors(tmp_path):
-    """Besides F_S / F_T the evaluator returns them against each Stokes order and every probe's errors, so a
-    calibration can list e.g. F_T_stokes3 or P1_u_rel_rms as objectives; they are the run's own metrics."""
+    """Besides F_S / F_T the evaluator returns them against each Stokes order, in the paper's convention
+    (F_S_paper, F_T_paper: normalised by H, piston phase) and every probe's errors, so a calibration can list
+    e.g. F_T_paper, F_T_stokes3 or P1_u_rel_rms as objectives; they are the run's own metrics. F_T_paper is
+    F_T (RMS-normalised) times RMS(Eq. 1)/H over the run's own F_T samples, computed here from run.h5."""
     from calib.evaluate import PROBE_OBJECTIVES, sphwarp_flume
 
     base = TINY.parent / yaml.safe_load(TINY.read_text())["base_config"]
@@ -114,6 +116,22 @@ def test_sphwarp_evaluator_returns_both_orders_and_probe_errors(tmp_path):
         for name in ("F_S", "F_T"):
             assert result[f"{name}_stokes{order}"] == pytest.approx(metrics["by_theory"][f"stokes{order}"][name])
     assert result["F_T"] == result["F_T_stokes2"]  # the config's theory is stokes2
+    paper = metrics["by_convention"]["height/piston"]
+    for name in ("F_S", "F_T"):
+        assert result[f"{name}_paper"] == result[f"{name}_paper_stokes2"] == pytest.approx(paper["stokes2"][name])
+        assert result[f"{name}_paper_stokes3"] == pytest.approx(paper["stokes3"][name])
+        assert math.isfinite(result[f"{name}_paper"]) and 0 < result[f"{name}_paper"] < result[name]
+    import h5py
+
+    from sphwarp.waves import stokes2_elevation
+
+    wave, windows = metrics["wave"], metrics["windows"]
+    with h5py.File(tmp_path / "run.h5", "r") as f:
+        t = f["gauges/x_bar/time"][:]
+    t = t[(t >= windows["t0"]) & (t <= windows["t1"])]
+    theory = stokes2_elevation(windows["x_bar"], t, wave["H"], wave["T"], wave["d"])
+    ratio = np.sqrt(np.mean(theory**2)) / wave["H"]
+    assert 0.3 < ratio < 0.4 and result["F_T_paper"] == pytest.approx(result["F_T"] * ratio, rel=1e-9)
     probe = metrics["probes"]["P1"]
     for name in PROBE_OBJECTIVES:
         value = result[f"P1_{name}"]

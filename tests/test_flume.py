@@ -182,7 +182,16 @@ def test_objectives_on_synthetic_signals():
     by = case.metrics()["by_theory"]
     assert by["stokes3"]["F_S"] == pytest.approx(0.0, abs=1e-12) and by["stokes3"]["F_T"] == pytest.approx(0.0, abs=1e-12)
     assert by["stokes2"]["F_S"] > 0.02 and by["stokes2"]["F_T"] > 0.02  # the orders differ (~0.04-0.06 here)
-    assert case.metrics()["F_S"] == by["stokes2"]["F_S"]  # the config's theory (stokes2) is the objective
+    # the objective is the config's theory (stokes2) in the config's convention (rms/piston): the relative RMS of
+    # this profile against Eq. 1 over the window x in [1, 4] m, from the formulas
+    x = case.profile_x[(case.profile_x >= 1.0) & (case.profile_x <= 4.0)]
+    k, a = 2 * np.pi / case.L, case.H / 2
+    eq1 = a * np.cos(k * x - 2 * np.pi / case.T * 10.0)
+    eq1 += k * a**2 * np.cosh(k * case.d) * (2 + np.cosh(2 * k * case.d)) / (4 * np.sinh(k * case.d) ** 3) * (
+        np.cos(2 * (k * x - 2 * np.pi / case.T * 10.0)))
+    s3 = case.theory(x, 10.0, order=3)
+    want = np.sqrt(np.mean((s3 - eq1) ** 2) / np.mean(eq1**2))
+    assert case.metrics()["F_S"] == pytest.approx(want, rel=1e-9) and want > 0.02
     # default windows follow the group velocity
     case2 = FlumeCase(*_flume_cfg())
     w = case2.windows

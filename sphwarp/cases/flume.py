@@ -1,15 +1,46 @@
 """The numerical wave flume (paper §2, §4.3): gauges, F_S / F_T against Stokes theory, and the plots.
 
-Objectives (paper Eq. 23–24). The paper prints F = (1/eta_bar) sqrt(sum_i (eta_i^SPH - eta_i)^2) and
-calls it a root mean square of relative errors without fixing eta_bar or the windows. Here
+Objectives (paper Eq. 23–24). The paper prints F = (1/eta_bar) sqrt(sum_i (eta_i^SPH - eta_i)^2), calls it
+"the root mean square of the relative errors" and fixes neither eta_bar nor the windows. Read literally (no
+1/n) F grows with the number of samples, sqrt(n) ~ 20-25 here, so the mean of the text is meant. Here
 
-    F_T = RMS_t(eta_SPH(x_bar, t) - eta(x_bar, t)) / RMS_t(eta(x_bar, t)),   t in [t0, t1]
-    F_S = RMS_x(eta_SPH(x, t_bar) - eta(x, t_bar)) / RMS_x(eta(x, t_bar)),   x in [x0, x1]
+    F_T = RMS_t(eta_SPH(x_bar, t) - eta(x_bar, t)) / eta_bar,   t in [t0, t1]
+    F_S = RMS_x(eta_SPH(x, t_bar) - eta(x, t_bar)) / eta_bar,   x in [x0, x1]
 
-with eta the Stokes theory (2nd order, Eq. 1, or 3rd order) of the generated wave, in phase with the
-piston (X = S/2 sin(omega t + delta) radiates eta = H/2 cos(kx - omega t - delta)). Both are 0 for a
-perfect wave, 1 for still water and 2 for a wave in antiphase (sqrt 2 a quarter period off); they measure amplitude and
-phase errors together.
+with eta the Stokes theory (2nd order, Eq. 1, or 3rd order) of the generated wave, and two choices
+(`objectives.normaliser`, `objectives.phase`; sphwarp.waves.error):
+  normaliser  rms:       eta_bar = RMS of eta over the window (0.35 H for this wave): 1 for still water,
+                         2 for a wave in antiphase, sqrt 2 a quarter period off;
+              height:    eta_bar = H;   amplitude: eta_bar = H / 2;
+  phase       piston:    eta in phase with the piston (X = S/2 sin(omega t + delta) radiates
+                         eta = H/2 cos(kx - omega t - delta)): amplitude and phase errors count together;
+              fitted:    eta(theta + s) with theta = kx - omega t - delta and s the least-squares phase of the
+                         window (`fitted_phase_shift`: the first-harmonic phase difference picks the branch, then
+                         s minimises the squared error of the whole wave): a constant phase lag does not count, a
+                         wavelength error across the F_S window still does (the fit can only centre its drift).
+The default, rms/piston, is the measure of every result since the first runs (RESULTS.md, calibration
+archives); for one wave and window the rms and height normalisers differ by the constant RMS(eta)/H, so a
+calibration ranks its designs the same under both. Every run reports all six combinations against both
+orders (`metrics.by_convention`) and the paper's as F_S_paper / F_T_paper.
+
+**The paper's convention is height/piston** (`PAPER_CONVENTION`). Eq. 23–24 compare eta^SPH and eta at the same
+(x, t), with no fit described: the piston phase. A wave that is exactly third-order Stokes (which sphwarp's Wendland wave
+of this steepness comes close to: its fitted k, 3.087–3.099 1/m at H/dp 4–10, is Fenton's closed-flume 3.088,
+not Eq. 1's pi) scored against Eq. 1 over the default windows of configs/flume/stokes2_paper.yaml (H 0.1 m,
+L 2 m, d 1.2 m; F_S at t_bar 19.1 s over x in [2.0, 13.0] m, F_T at x_bar 5 m over t in [10.1, 20] s) gives
+                       F_S     F_T
+    rms/piston        0.429   0.267
+    amplitude/piston  0.303   0.191
+    height/piston     0.152   0.095
+    rms/fitted        0.173   0.013   (height/fitted 0.061 / 0.0045)
+(tests/test_objectives.py computes these independently). The paper's results, F_S 0.184–0.211 and F_T
+0.095–0.127 (Table 2), lie below the rms and amplitude floors, which a perfect wave could not beat, and just
+above height's, as an SPH wave close to the third-order one would score. The paper's F_S / F_T ratio,
+1.7–1.9, is near the perfect wave's under the piston phase (1.6: a phase drift that grows along the profile),
+not under the fitted phase (14), which leaves F_T almost nothing to measure. (The paper's Phase 2 Kriging
+prediction, F_T 0.0951, sits on the height/piston floor.)
+The paper's windows are not stated, so these floors are for sphwarp's windows; the argument only needs them
+to be of the same kind (several periods at x/L = 1/3, a profile over several wavelengths).
 
 Default windows, from the group velocity c_g of the wave (the front of the wave train travels at c_g
 after the start-up ramp t_r; the beach toe x_toe reflects):
@@ -42,16 +73,24 @@ import numpy as np
 from ..geometry.flume import flume_layout
 from ..observers import Observer, next_multiple
 from ..waves import (
+    NORMALISERS,
+    PHASES,
+    fitted_phase_shift,
     group_velocity,
     relative_rms,
+    rms,
     stokes2_elevation,
     stokes2_velocity,
     stokes3_elevation,
     stokes_return_current,
     ursell_number,
+    wave_normaliser,
     wavelength,
 )
 from .base import Case
+
+#: (objectives.normaliser, objectives.phase) of the paper's Eq. 23-24 as its Table 2 reads (module docstring).
+PAPER_CONVENTION = ("height", "piston")
 
 
 @dataclass(frozen=True)
@@ -133,13 +172,18 @@ class FlumeCase(Case):
         self.probe_rows = {k: tuple(list(c) for c in rows) for k, rows in d["probe_rows"].items()}
 
     # ------------------------------------------------------------------------------------------
-    def theory(self, x, t, order=None):
+    def theory(self, x, t, order=None, shift=0.0):
         """Stokes elevation of the generated wave at x [m], t [s] (broadcast); `order` 2 or 3 overrides the
-        config's `wave.theory`."""
+        config's `wave.theory`; `shift` [rad] is added to the phase (theta = k x - omega t - wave.phase + shift)."""
         w = self.cfg.wave
-        order = order or (3 if w.theory == "stokes3" else 2)
+        order = order or self.order
         f = stokes3_elevation if order == 3 else stokes2_elevation
-        return f(x, t, self.H, self.T, self.d, phase=-w.phase, g=self.g)
+        return f(x, t, self.H, self.T, self.d, phase=shift - w.phase, g=self.g)
+
+    @property
+    def order(self) -> int:
+        """Stokes order of the config's `wave.theory`."""
+        return 3 if self.cfg.wave.theory == "stokes3" else 2
 
     def t_dev(self, x):
         return self.cfg.wave.ramp_periods * self.T + np.asarray(x) / self.cg + 2.0 * self.T
@@ -187,9 +231,7 @@ class FlumeCase(Case):
             self.height_x = np.arange(g.height_spacing, self.layout.x_toe + 1e-9, g.height_spacing)
             obs.append(_HeightGauges(self, lines(self.height_x), g.interval, h5))
         pr = g.profile
-        x_min = pr.x_min if pr.x_min is not None else min(self.windows.x0, self.L)
-        x_max = pr.x_max if pr.x_max is not None else self.layout.x_toe
-        self.profile_x = np.arange(x_min, x_max + 1e-9, pr.spacing or 2.0 * dp)
+        self.profile_x = self.profile_positions()
         times = sorted(set(pr.times) | {self.windows.t_bar})
         obs.append(_Profiles(self, lines(self.profile_x), [t for t in times if t <= self.cfg.tmax + 1e-9], h5))
         if g.probes:
@@ -208,42 +250,86 @@ class FlumeCase(Case):
             h5.set_attrs("/", {"wave": self.wave_info(), "windows": asdict(self.windows)})
         return obs
 
+    def profile_positions(self) -> np.ndarray:
+        """x [m] of the profile gauges (`gauges.profile`; default every 2 dp from min(x0, L) to the beach toe)."""
+        pr = self.cfg.gauges.profile
+        x_min = pr.x_min if pr.x_min is not None else min(self.windows.x0, self.L)
+        x_max = pr.x_max if pr.x_max is not None else self.layout.x_toe
+        return np.arange(x_min, x_max + 1e-9, pr.spacing or 2.0 * self.cfg.dp)
+
     def wave_info(self) -> dict:
         w = self.cfg.wave
         return {"H": self.H, "T": self.T, "d": self.d, "still_water_level": self.layout.fill_depth, "L": self.L,
-                "order": 3 if w.theory == "stokes3" else 2,
+                "order": self.order,
                 "generation": w.generation, "c_g": self.cg, "stroke": self.layout.stroke,
                 "ursell": float(ursell_number(self.H, self.L, self.d)), "H_over_dp": self.H / self.cfg.dp}
 
     # ------------------------------------------------------------------------------------------
-    def f_t(self, order=None):
+    def f_t(self, order=None, normaliser=None, phase=None):
+        """(F_T, None), or (None, why) when the run sampled less than a period of the window; `order` (2, 3),
+        `normaliser` (NORMALISERS) and `phase` (PHASES) override the config's `wave.theory` and `objectives`."""
+        return self._objective("T", order, normaliser, phase)
+
+    def f_s(self, order=None, normaliser=None, phase=None):
+        """(F_S, None), or (None, why) when the profile at t_bar is missing or its window is shorter than a
+        wavelength; overrides as in :meth:`f_t`."""
+        return self._objective("S", order, normaliser, phase)
+
+    def _objective(self, which, order, normaliser, phase):
+        o = self.cfg.objectives
+        scores, why = self._scores(which, order, phase or o.phase)
+        return (None, why) if scores is None else (scores[normaliser or o.normaliser], None)
+
+    def _window_samples(self, which):
+        """The samples of an objective's window: ((x, t, eta_SPH), None) with x, t broadcasting against eta, or
+        (None, why)."""
         w = self.windows
-        t, eta = self.series.get("x_bar", self._series_at(w.x_bar))
-        t, eta = np.asarray(t), np.asarray(eta)
-        sel = (t >= w.t0) & (t <= w.t1) & np.isfinite(eta)
-        covered = float(t[sel][-1] - t[sel][0]) if sel.sum() >= 2 else 0.0  # what the run actually sampled
-        if covered < self.T or sel.sum() < 4:
-            return None, (f"F_T window [{w.t0:.2f}, {w.t1:.2f}] s at x = {w.x_bar:.2f} m: the run sampled {covered:.2f} s "
-                          f"of it, less than one period ({self.T:.2f} s); run longer (tmax) or set objectives.t_window")
-        return relative_rms(eta[sel], self.theory(w.x_bar, t[sel], order)), None
+        if which == "T":
+            t, eta = self.series.get("x_bar", self._series_at(w.x_bar))
+            t, eta = np.asarray(t), np.asarray(eta)
+            sel = (t >= w.t0) & (t <= w.t1) & np.isfinite(eta)
+            covered = float(t[sel][-1] - t[sel][0]) if sel.sum() >= 2 else 0.0  # what the run actually sampled
+            if covered < self.T or sel.sum() < 4:
+                return None, (f"F_T window [{w.t0:.2f}, {w.t1:.2f}] s at x = {w.x_bar:.2f} m: the run sampled "
+                              f"{covered:.2f} s of it, less than one period ({self.T:.2f} s); run longer (tmax) or "
+                              "set objectives.t_window")
+            return (w.x_bar, t[sel], eta[sel]), None
+        if not self.profiles:
+            return None, (f"no profile was sampled at t_bar = {w.t_bar:.2f} s (the run ended before it); run longer "
+                          "(tmax) or set an earlier objectives.t_bar")
+        t, eta = min(self.profiles, key=lambda p: abs(p[0] - w.t_bar))
+        eta = np.asarray(eta)
+        sel = (self.profile_x >= w.x0) & (self.profile_x <= w.x1) & np.isfinite(eta)
+        if w.x1 - w.x0 < self.L or sel.sum() < 4:
+            return None, (f"F_S window [{w.x0:.2f}, {w.x1:.2f}] m at t = {t:.2f} s is shorter than a wavelength; set "
+                          "objectives.x_window (and t_bar) or lengthen the flume (flume.length)")
+        return (self.profile_x[sel], t, eta[sel]), None
+
+    def _scores(self, which, order, phase):
+        """({normaliser: F} of objective `which` ("S" or "T") against Stokes `order` with the theory's `phase`,
+        None), or (None, why); with the fitted phase's shift [rad] under the key "shift"."""
+        samples, why = self._window_samples(which)
+        if samples is None:
+            return None, why
+        x, t, eta = samples
+        shift = 0.0
+        if phase == "fitted":
+            shift = fitted_phase_shift(eta, lambda s: self.theory(x, t, order, shift=s), self._phase_angle(x, t))
+        elif phase != "piston":
+            raise ValueError(f"phase must be one of {PHASES}, got {phase!r}")
+        theory = self.theory(x, t, order, shift=shift)
+        error = rms(eta - theory)
+        return {**{n: error / wave_normaliser(n, theory, self.H) for n in NORMALISERS}, "shift": shift}, None
+
+    def _phase_angle(self, x, t):
+        """theta = k x - omega t - wave.phase of the theory (linear k: only the first-harmonic estimate uses it)."""
+        return self.k_linear * np.asarray(x) - 2.0 * math.pi / self.T * np.asarray(t) - self.cfg.wave.phase
 
     def _series_at(self, x):
         for name, xx in zip(self.point_names, self.point_x):
             if abs(xx - x) < 1e-9:
                 return self.series.get(name, ([], []))
         return [], []
-
-    def f_s(self, order=None):
-        w = self.windows
-        if not self.profiles:
-            return None, (f"no profile was sampled at t_bar = {w.t_bar:.2f} s (the run ended before it); run longer "
-                          "(tmax) or set an earlier objectives.t_bar")
-        t, eta = min(self.profiles, key=lambda p: abs(p[0] - w.t_bar))
-        sel = (self.profile_x >= w.x0) & (self.profile_x <= w.x1) & np.isfinite(eta)
-        if w.x1 - w.x0 < self.L or sel.sum() < 4:
-            return None, (f"F_S window [{w.x0:.2f}, {w.x1:.2f}] m at t = {t:.2f} s is shorter than a wavelength; set "
-                          "objectives.x_window (and t_bar) or lengthen the flume (flume.length)")
-        return relative_rms(eta[sel], self.theory(self.profile_x[sel], t, order)), None
 
     def wave_heights(self) -> np.ndarray:
         """H(x) at the height gauges (NaN where the developed, reflection-free window is empty)."""
@@ -289,17 +375,39 @@ class FlumeCase(Case):
                 "u_mean": float(u.mean()), "u_return_current": float(stokes_return_current(self.H, self.T, self.d, self.g)),
                 "samples": int(sel.sum())}
 
-    def metrics(self):
-        fs, why_s = self.f_s()
-        ft, why_t = self.f_t()
-        m = {"F_S": fs, "F_T": ft, "wave": self.wave_info(), "windows": asdict(self.windows)}
-        if why_s:
-            m["F_S_reason"] = why_s
-        if why_t:
-            m["F_T_reason"] = why_t
+    def objective_metrics(self) -> dict:
+        """F_S and F_T under every convention against both Stokes orders (each window scored once per order and
+        phase): the `metrics` keys F_S, F_T (the config's convention and theory), F_S_paper, F_T_paper (the
+        paper's convention, the config's theory), by_theory (the config's convention), by_convention
+        ("<normaliser>/<phase>" -> "stokes<n>" -> F_S, F_T) and the fitted phase shifts [rad]."""
+        o = self.cfg.objectives
+        scores = {(which, n, phase): self._scores(which, n, phase) for which in "ST" for n in (2, 3) for phase in PHASES}
+
+        def value(which, n, normaliser, phase):
+            s = scores[(which, n, phase)][0]
+            return None if s is None else s[normaliser]
+
+        def pair(n, normaliser, phase):
+            return {f"F_{which}": value(which, n, normaliser, phase) for which in "ST"}
+
+        m = {**pair(self.order, o.normaliser, o.phase),
+             "convention": f"{o.normaliser}/{o.phase}", "paper_convention": "/".join(PAPER_CONVENTION)}
+        for which in "ST":
+            why = scores[(which, self.order, o.phase)][1]
+            if why:
+                m[f"F_{which}_reason"] = why
+        m.update({f"{k}_paper": v for k, v in pair(self.order, *PAPER_CONVENTION).items()})
         # Both orders, whatever the config compares with: Eq. 1 keeps the linear wavenumber, while a wave of
         # steepness H/L ~ 0.05 travels at the third-order speed (Fenton 1985), ~1.7 % longer for the paper's wave.
-        m["by_theory"] = {f"stokes{n}": {"F_S": self.f_s(n)[0], "F_T": self.f_t(n)[0]} for n in (2, 3)}
+        m["by_theory"] = {f"stokes{n}": pair(n, o.normaliser, o.phase) for n in (2, 3)}
+        m["by_convention"] = {f"{nz}/{ph}": {f"stokes{n}": pair(n, nz, ph) for n in (2, 3)}
+                              for nz in NORMALISERS for ph in PHASES}
+        m["fitted_phase_shift"] = {f"stokes{n}": {f"F_{which}": value(which, n, "shift", "fitted") for which in "ST"}
+                                   for n in (2, 3)}
+        return m
+
+    def metrics(self):
+        m = {**self.objective_metrics(), "wave": self.wave_info(), "windows": asdict(self.windows)}
         if len(self.height_x):
             hx = self.wave_heights()
             m["wave_height_x"] = self.height_x.tolist()
@@ -324,8 +432,9 @@ class FlumeCase(Case):
         axes = fig.subplots(3 + len(extra), 1)
         t, eta = (np.asarray(a) for a in self._series_at(w.x_bar))
         ft, fs = metrics.get("F_T"), metrics.get("F_S")
-        title = f"{self.cfg.name}: gauge at x = {w.x_bar:.2f} m" + (f", F_T = {ft:.3f}" if ft is not None else "")
-        order = 3 if self.cfg.wave.theory == "stokes3" else 2
+        conv = f"{self.cfg.objectives.normaliser}/{self.cfg.objectives.phase}"
+        title = f"{self.cfg.name}: gauge at x = {w.x_bar:.2f} m" + (f", F_T = {ft:.3f} ({conv})" if ft is not None else "")
+        order = self.order
         other = 5 - order  # the other Stokes order, dashed: its speed differs by the amplitude dispersion
         if len(t):
             _against_theory(axes[0], t, self.theory(w.x_bar, t), eta, (w.t0, w.t1), "F_T window", order,
@@ -336,7 +445,7 @@ class FlumeCase(Case):
             tp, ep = min(self.profiles, key=lambda p: abs(p[0] - w.t_bar))
             _against_theory(axes[1], self.profile_x, self.theory(self.profile_x, tp), ep, (w.x0, w.x1), "F_S window",
                             order, self.theory(self.profile_x, tp, other), other)
-            title = f"profile at t = {tp:.2f} s" + (f", F_S = {fs:.3f}" if fs is not None else "")
+            title = f"profile at t = {tp:.2f} s" + (f", F_S = {fs:.3f} ({conv})" if fs is not None else "")
         _label(axes[1], title, "x [m]", "upper right")
         ax = axes[2]
         if len(self.height_x):

@@ -269,7 +269,8 @@ class Gauges(_Strict):
 
 
 class Objectives(_Strict):
-    """Windows of the objectives F_S (space) and F_T (time), Eq. 23–24; defaults from the wave's group velocity."""
+    """The objectives F_S (space) and F_T (time), Eq. 23–24: their windows (defaults from the wave's group velocity),
+    normaliser and phase convention (sphwarp/cases/flume.py, docs/objectives.md)."""
 
     x_bar: Optional[float] = Field(None, description="gauge position of F_T [m]; default: flume length / 3")
     t_window: Optional[list[float]] = Field(
@@ -279,6 +280,16 @@ class Objectives(_Strict):
     t_bar: Optional[float] = Field(None, gt=0.0, description="time of the F_S profile [s]; default: the widest clean window")
     x_window: Optional[list[float]] = Field(
         None, min_length=2, max_length=2, description="[x0, x1] of F_S [m]; default: developed, reflection-free range"
+    )
+    normaliser: Literal["rms", "height", "amplitude"] = Field(
+        "rms", description="eta_bar of F = RMS(eta_SPH - eta) / eta_bar: the RMS of the theory over the window "
+        "(F = 1 for still water), the wave height H, or the amplitude H/2; `height` with `phase: piston` is the "
+        "paper's convention (summary.json metrics.F_S_paper / F_T_paper; docs/objectives.md), rms the default since "
+        "the first runs"
+    )
+    phase: Literal["piston", "fitted"] = Field(
+        "piston", description="phase of the theory: in phase with the piston (wave.phase), or shifted by the "
+        "least-squares phase that fits the SPH series / profile best (a constant phase lag then does not count)"
     )
 
 # --------------------------------------------------------------------------------------------------

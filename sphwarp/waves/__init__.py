@@ -15,7 +15,7 @@ from .dispersion import (
     wavelength,
     wavenumber,
 )
-from .error import relative_rms
+from .error import NORMALISERS, PHASES, fitted_phase_shift, first_harmonic_phase, relative_rms, rms, wave_normaliser
 from .stokes import (
     StokesCoefficients,
     stokes2_elevation,
@@ -39,7 +39,13 @@ from .wavemaker import (
 )
 
 __all__ = [
+    "NORMALISERS",
+    "PHASES",
+    "first_harmonic_phase",
+    "fitted_phase_shift",
     "relative_rms",
+    "rms",
+    "wave_normaliser",
     "GRAVITY",
     "StokesCoefficients",
     "WaveValidityWarning",
