@@ -159,7 +159,8 @@ def test_still_water_level_when_dp_does_not_divide_the_depth(device):
 
 
 def test_objectives_on_synthetic_signals():
-    """F = RMS(error)/RMS(theory): 0 for the theory itself, 0.1 for 90 % of it, 1 for still water."""
+    """F = RMS(error)/RMS(theory) (the default convention, rms/piston): 0 for the theory itself, 0.1 for 90 % of it,
+    1 for still water."""
     cfg, d, sc = _flume_cfg(tmax=30.0, **{"objectives.t_window": [5.0, 20.0], "objectives.x_window": [1.0, 4.0],
                                            "objectives.t_bar": 10.0})
     case = FlumeCase(cfg, d, sc)

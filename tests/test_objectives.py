@@ -246,3 +246,20 @@ def test_objective_keys_are_validated():
     with pytest.raises(ConfigError, match="objectives.phase: Input should be 'piston' or 'fitted'"):
         load_config(QUICK, {"objectives.phase": "free"})
     assert load_config(QUICK, {"objectives.phase": "fitted"}).objectives.phase == "fitted"
+
+
+def test_stored_results_convert_by_the_theorys_rms_over_H():
+    """benchmarks/flume_rescore.py --stored multiplies stored RMS-normalised scores by RMS(eta)/H of the run's
+    window and samples: for the paper flume at H/dp 10.2 that is Eq. 1's RMS over the F_T gauge samples and the
+    F_S profile samples divided by H, computed here from the formulas (1e-9), ~0.353 / 0.357."""
+    from benchmarks.flume_rescore import height_ratio
+
+    ratio = height_ratio("configs/flume/stokes2_paper.yaml", {"dp": 0.1 / 10.204, "physics.kernel": "wendland"})
+    case = _case(PAPER, dp=0.1 / 10.204)
+    w, H, T, d = case.windows, case.H, case.T, case.d
+    t = np.arange(0.0, 20.0 + 1e-9, 0.02)
+    t = t[(t >= w.t0) & (t <= w.t1)]
+    x = case.profile_x[(case.profile_x >= w.x0) & (case.profile_x <= w.x1)]
+    want = (_rms(_eq1(x, w.t_bar, H, T, d)) / H, _rms(_eq1(w.x_bar, t, H, T, d)) / H)
+    assert ratio["stokes2"] == pytest.approx(want, rel=1e-9)
+    assert ratio["stokes2"] == pytest.approx((0.353, 0.357), abs=5e-4)

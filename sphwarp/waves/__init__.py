@@ -2,7 +2,8 @@
 
 Linear dispersion; Stokes second-order (paper Eq. 1) and third-order (Fenton 1985)
 elevation; second-order orbital velocity and a closed flume's return current; the Ursell number (Eq. 2) and validity checks; piston wavemaker motion from
-the Biesel transfer function (Eq. 3), first order and second order after Madsen (1971).
+the Biesel transfer function (Eq. 3), first order and second order after Madsen (1971); the error measures of
+the objectives F_S / F_T (normalisers, least-squares phase).
 """
 
 from .dispersion import (
@@ -15,7 +16,15 @@ from .dispersion import (
     wavelength,
     wavenumber,
 )
-from .error import NORMALISERS, PHASES, fitted_phase_shift, first_harmonic_phase, relative_rms, rms, wave_normaliser
+from .error import (
+    NORMALISERS,
+    PHASES,
+    first_harmonic_phase,
+    fitted_phase_shift,
+    relative_rms,
+    rms,
+    wave_normaliser,
+)
 from .stokes import (
     StokesCoefficients,
     stokes2_elevation,
