@@ -5,8 +5,8 @@
 
 For every variant (a set of `physics` overrides; `sphwarp+<term>` applies one term of
 `sphwarp.physics.formulation.DUALSPHYSICS_TERMS` to the sphwarp formulation) it runs the flume config and
-reports F_S / F_T against Stokes 2 and 3 (phase pinned to the piston, as in DualSPHysics's same-case
-comparison), the SPH wavenumber k and first-harmonic decay fitted over the developed part of the flume
+reports F_S / F_T against Stokes 2 and 3 (phase pinned to the piston; normalised by RMS(theory) as in the
+DualSPHysics same-case comparison of docs/formulations.md, and by H, the paper's convention, in the JSON), the SPH wavenumber k and first-harmonic decay fitted over the developed part of the flume
 (`benchmarks/flume_phase.py`), the wave height at the F_T gauge, steps and wall time; then a still tank
 (configs/hydrostatic.yaml with the flume's physics) for `--tank-tmax` seconds and the nearest-neighbour
 statistics of its interior (`validation/pairing.py`). Prints a markdown table last.
@@ -46,8 +46,10 @@ def flume_row(config: Path, over: dict, out: Path, device) -> dict:
     row = {"status": s["status"], "steps": s["steps"], "wall_time_s": s["wall_time_s"], "particles":
            s["particles_fluid"] + s["particles_boundary"], "device": s["device_name"]}
     for n in (2, 3):
-        bt = m.get("by_theory", {}).get(f"stokes{n}", {})
+        bt = m.get("by_convention", {}).get("rms/piston", {}).get(f"stokes{n}", {})
         row[f"F_S_stokes{n}"], row[f"F_T_stokes{n}"] = bt.get("F_S"), bt.get("F_T")
+        paper = m.get("by_convention", {}).get("height/piston", {}).get(f"stokes{n}", {})
+        row[f"F_S_paper_stokes{n}"], row[f"F_T_paper_stokes{n}"] = paper.get("F_S"), paper.get("F_T")
     hx, hv = m.get("wave_height_x"), m.get("wave_height")
     if hx and w:
         ok = [(x, v) for x, v in zip(hx, hv) if v is not None]
