@@ -175,7 +175,7 @@ class FlumeCase(Case):
         z_hi = d + 2.5 * H + 2.0 * dp
 
         def lines(x):
-            return SurfaceGauges(solver, x, d, z_lo, z_hi, g.dz_factor * dp, g.mass_threshold)
+            return SurfaceGauges(solver, x, d, z_lo, z_hi, g.dz_factor * dp, g.mass_threshold, method=g.method)
 
         self.point_names = [p.name for p in g.points]
         self.point_x = [p.x for p in g.points]

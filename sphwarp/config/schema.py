@@ -250,7 +250,8 @@ class Profile(_Strict):
 
 
 class Gauges(_Strict):
-    """Free-surface gauges (DualSPHysics "swl" method: kernel-interpolated mass along vertical lines)."""
+    """Free-surface gauges (DualSPHysics "swl" method: kernel-interpolated mass along vertical lines;
+    formulas in `sphwarp.gauges.swl`)."""
 
     interval: float = Field(0.02, gt=0.0, description="sampling interval dt_gauge of point gauges [s]")
     points: list[PointGauge] = Field(default_factory=list, description="point gauges (the F_T gauge is added)")
@@ -258,14 +259,24 @@ class Gauges(_Strict):
     height_spacing: Optional[float] = Field(
         0.5, gt=0.0, description="spacing of the wave-height gauges along the flat bottom [m]; null: none"
     )
-    mass_threshold: float = Field(
-        0.5, gt=0.0, lt=1.0, description="surface where sum_b m_b W falls below this fraction of rho0 [-]"
+    method: Literal["sphwarp", "dualsphysics"] = Field(
+        "sphwarp", description="swl method: 'sphwarp' = sum_b m_b W with the run's kernel against mass_threshold * "
+        "rho0, dz_factor used as given; 'dualsphysics' = DualSPHysics's GaugeSwl: sum_b m_b (m_b / rho_b) W with "
+        "the Wendland kernel whatever physics.kernel, against mass_threshold * m_fluid, dz_factor as its pointdp "
+        "coefdp (adjusted to whole steps from the line's bottom to its top)"
+    )
+    mass_threshold: Optional[float] = Field(
+        None, gt=0.0, lt=1.0, description="wet/dry threshold of a gauge level [-]: a fraction of rho0 (method "
+        "sphwarp) or of the fluid particle mass (method dualsphysics, its masslimit coef); null: the method's "
+        "default, 0.5 (sphwarp), 0.4 in 2D and 0.5 in 3D (dualsphysics)"
     )
     probes: list[Probe] = Field(
         default_factory=list, description="velocity and pressure probes, sampled with the point gauges; compared "
         "with Stokes 2 orbital velocities in summary.json metrics.probes"
     )
-    dz_factor: float = Field(0.25, gt=0.0, le=2.0, description="vertical sampling step of a gauge [dp]")
+    dz_factor: float = Field(
+        0.25, gt=0.0, le=2.0, description="vertical sampling step of a gauge [dp] (method dualsphysics: pointdp / dp)"
+    )
 
 
 class Objectives(_Strict):
