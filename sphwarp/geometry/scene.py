@@ -3,7 +3,9 @@
 Particle order: fluid first (indices [0, n_fluid)), then fixed and moving boundary particles. Fluid
 starts at hydrostatic density: rho = rho0 (1 + rho0 |g| (z_top - z) / B)^(1/gamma), z_top being the
 top face of its block's particle layers (`lattice_top`: up to one dp below the block's max when dp does not
-divide its height); boundary particles get the same law under the highest fluid top (rho0 above).
+divide its height); each boundary particle gets the same law under the surface of the water column it lies
+under or beside, the fluid within the kernel support 2h horizontally (`boundary_water_surface`), and rho0
+above that surface or where no fluid is in reach (a dry floor).
 Fluid particles inside a solid polygon or closer than 0.75 dp to a boundary particle are removed.
 """
 
@@ -13,11 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..config.derived import derive
 from ..config.schema import Box, Config, Polygon, Tank
 from ..kernels.eos import density_from_pressure_numpy
 from .lattice import (extrude_y, lattice_box, lattice_top, merge_close, points_in_polygon, polygon_layers, polygon_signed_area,
                       tank_walls)
 from .motion import motion_from_config
+from .water_column import boundary_water_surface
 
 TYPE_FLUID, TYPE_FIXED, TYPE_MOVING = 0, 1, 2
 
@@ -135,7 +139,8 @@ def _assemble(cfg, b_tait, fluid_blocks, fixed, moving, motions, polys) -> Scene
     g = -ph.gravity[2]
     density = np.full(len(positions), ph.rho0)
     if b_tait is not None and g > 0.0:
-        depth = np.concatenate([top - fluid[:, -1], np.maximum(fluid_top - positions[n_f:, -1], 0.0)])
+        bound_top = boundary_water_surface(positions[n_f:], fluid, top, derive(cfg).support)
+        depth = np.concatenate([top - fluid[:, -1], np.maximum(bound_top - positions[n_f:, -1], 0.0)])
         density = density_from_pressure_numpy(ph.rho0 * g * depth, ph.rho0, b_tait, ph.gamma)
     return Scene(dim, dp, positions, types, body, density, motions, fluid_top, fluid_bottom)
 
