@@ -13,10 +13,10 @@ extrapolated into the wall below the fluid,
 
 so a floor or beach under the water carries the weight of the water above it, a side wall or piston beside
 water of surface z_s carries rho0 |g| (z_s - z_b) below z_s and nothing above, and a dry floor (ahead of a
-dam-break column, behind a piston) starts at rho0 (P = 0). The 2h reach is what lets wall layers beside the
-fluid, and floor particles a few dp past a block's edge, carry the pressure of the fluid their kernel touches
-at t = 0. Only the fluid particles that the scene keeps count (not those inside a solid polygon such as a
-beach, nor those dropped next to a boundary).
+dam-break column, past a shoreline, behind a piston further than 2h from the water) starts at
+rho0 (P = 0). The 2h reach is what lets wall layers beside the fluid, and floor particles a few dp past a
+block's edge, carry the pressure of the fluid their kernel touches at t = 0. Only the fluid particles that the
+scene keeps count (not those inside a solid polygon such as a beach, nor those dropped next to a boundary).
 """
 
 from __future__ import annotations
