@@ -321,10 +321,19 @@ class Simulation:
             if progress is not None:
                 progress.close()
         wall = time.perf_counter() - wall0
-        # Final state: the observers that record it fire once more if their last event was earlier.
+        # Final state: the observers that record it fire once more if their last event was earlier. The
+        # checkpoint is written before that, so that it holds what a run that never stopped has at t (the
+        # final rows and frame are this segment's ending, cut again on resume).
         if self.solver is not None:
             try:
                 t, steps, dt = self.solver.clock()
+                if status in ("completed", "interrupted") and cfg.output.checkpoint:
+                    try:  # a completed run can be extended (a larger tmax), an interrupted one finished
+                        write_ckpt(t)
+                    except Exception as exc:  # e.g. no space left: the run's results still count
+                        summary["checkpoint_error"] = f"{type(exc).__name__}: {exc}"
+                        if os.environ.get("SPHWARP_DEBUG"):
+                            raise
                 view = View(self.solver)
                 for o in observers:
                     if o.fire_at_end and o.last_time < t:
@@ -335,14 +344,8 @@ class Simulation:
                                exclusion_causes=self.solver.exclusion_causes())
             except Exception as exc:  # pragma: no cover - device lost
                 reason = reason or f"could not read the final state: {exc}"
-            else:
-                if status in ("completed", "interrupted") and cfg.output.checkpoint:
-                    try:  # a completed run can be extended (a larger tmax), an interrupted one finished
-                        write_ckpt(t)
-                    except Exception as exc:  # e.g. no space left: the run's results still count
-                        summary["checkpoint_error"] = f"{type(exc).__name__}: {exc}"
-                        if os.environ.get("SPHWARP_DEBUG"):
-                            raise
+                if os.environ.get("SPHWARP_DEBUG"):
+                    raise
         if h5 is not None:
             h5.close()
         split["other"] = max(wall - sum(split.values()), 0.0)
