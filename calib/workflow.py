@@ -9,6 +9,8 @@ and, after :func:`verify`, ``verify.json``.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 from collections import Counter
 from pathlib import Path
 
@@ -31,6 +33,10 @@ from calib.results import (
 )
 from calib.runners import SerialRunner
 from calib.sensitivity import sensitivity
+from sphwarp.io.lock import FolderLock
+
+log = logging.getLogger("calib")
+LOCK_FILE = "calib.lock"
 
 
 def _identity(config: CalibConfig) -> dict:
@@ -55,20 +61,40 @@ def _common_failure(designs: RealDesigns) -> str:
     return f"; most common failure ({count} designs): {reason[:200]}"
 
 
+@contextlib.contextmanager
+def _owned(out: Path):
+    """Hold the calibration folder's lock (``calib.lock``): one calibration writes into a folder at a
+    time; a second is refused with :class:`sphwarp.io.lock.FolderLocked` naming the first."""
+    if out.exists() and not out.is_dir():
+        raise FileExistsError(f"{out} is a file, not a folder; choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    lock = FolderLock(out, LOCK_FILE)
+    taken_over = lock.acquire()
+    if taken_over:
+        log.warning("%s", taken_over)
+    try:
+        yield
+    finally:
+        lock.release()
+
+
 def calibrate(config: CalibConfig, out_dir: str | Path, runner=None, resume: bool = False) -> dict:
     """Run Phases 1-3 into ``out_dir`` and return the summary (also written to ``summary.json``).
 
     ``resume=True`` continues a calibration whose process died: finished designs come from the
-    archive, only the rest is run. ``runner`` defaults to serial evaluation in this process.
+    archive, only the rest is run. ``runner`` defaults to serial evaluation in this process. The
+    folder is locked while it runs: a second calibration into it is refused.
     """
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise FileExistsError(f"{out} is a file, not a folder; choose another --out")
+    with _owned(out):
+        return _calibrate(config, out, runner, resume)
+
+
+def _calibrate(config: CalibConfig, out: Path, runner, resume: bool) -> dict:
     if (out / "archive.h5").exists() and not resume:
         raise FileExistsError(
             f"{out} already holds a calibration; pass --resume to continue it or choose another --out"
         )
-    out.mkdir(parents=True, exist_ok=True)
     designs = _designs(config, out, runner)  # first: an archive of another setup is refused before anything is written
     write_config(out / "config.yaml", config)
     space, names = config.space, config.objectives
@@ -124,6 +150,11 @@ def verify(out_dir: str | Path, runner=None) -> dict:
     """Re-run a calibration's optimum on each ``verify`` case of its config; writes ``verify.json``."""
     out = Path(out_dir)
     require_finished(out)
+    with _owned(out):
+        return _verify(out, runner)
+
+
+def _verify(out: Path, runner) -> dict:
     config = read_config(out)
     if not config.verify:
         raise CalibrationError(

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from pathlib import Path
 
 EXIT = {"completed": 0, "failed": 1, "unstable": 3, "interrupted": 130}
@@ -171,19 +172,17 @@ def _fmt_s(s: float) -> str:
 
 
 def _run(cfg, args) -> int:
-    from .run import Simulation, clear_run_folder
-
-    from .io.checkpoint import CheckpointError
+    from .io.lock import FolderLocked
+    from .io.run_folder import RunFolderWarning
+    from .run import Simulation
 
     out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
     if args.resume and args.overwrite:
         raise _UsageError("--resume and --overwrite exclude each other: --resume goes on with the run in --out, "
                           "--overwrite replaces it")
-    if not args.resume:
-        _check_out(out, args.overwrite)
-    try:
-        sim = Simulation(cfg, out, device=args.device, quiet=args.quiet, resume=args.resume)
-    except CheckpointError as exc:
+    try:  # the folder's refusals (in use, holds a run or other files, a checkpoint that does not fit) first
+        sim = Simulation(cfg, out, device=args.device, quiet=args.quiet, resume=args.resume, overwrite=args.overwrite)
+    except FolderLocked as exc:
         raise _UsageError(str(exc)) from None
     if not args.quiet:
         since = f", resuming at t = {sim.checkpoint['solver']['time']:.4g} s" if sim.checkpoint else ""
@@ -194,9 +193,12 @@ def _run(cfg, args) -> int:
         for w in physics_warnings(cfg, sim.derived):
             print(f"warning: {w}", file=sys.stderr)
     try:
-        if args.overwrite:
-            clear_run_folder(out)
-        s = sim.run()
+        with warnings.catch_warnings():  # a stale lock taken over: one line, not Python's warning format
+            warnings.simplefilter("always", RunFolderWarning)
+            warnings.showwarning = lambda message, *a, **k: print(f"warning: {message}", file=sys.stderr)
+            s = sim.run()
+    except FolderLocked as exc:  # another run took the folder after the first check
+        raise _UsageError(str(exc)) from None
     except OSError as exc:
         raise _UsageError(f"--out {out}: cannot write the run folder ({exc}); check its permissions and free "
                           "space, or choose another --out") from None
@@ -215,20 +217,6 @@ def _run(cfg, args) -> int:
               "skips the plot", file=sys.stderr)
     print(f"output: {out}/ (particles.pvd for ParaView, run.h5, summary.json)")
     return EXIT[s["status"]]
-
-
-def _check_out(out: Path, overwrite: bool) -> None:
-    """Refuse an --out that is a file, or that holds a run unless --overwrite is given."""
-    if out.exists() and not out.is_dir():
-        raise _UsageError(f"--out {out}: is a file, not a folder; choose another --out")
-    summary = out / "summary.json"
-    if summary.is_file() and not overwrite:
-        try:
-            status = json.loads(summary.read_text()).get("status", "unknown")
-        except (OSError, ValueError):
-            status = "unreadable summary"
-        raise _UsageError(f"--out {out} already holds a run ({status}); pass --overwrite to replace it, "
-                          "or choose another --out")
 
 
 def _info() -> int:

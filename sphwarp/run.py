@@ -16,6 +16,7 @@ import signal
 import subprocess
 import threading
 import time
+import warnings
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -30,6 +31,7 @@ from .config.schema import Config
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
 from .io.checkpoint import check_resumable, read_checkpoint, write_checkpoint
+from .io.run_folder import RunFolder, RunFolderWarning, clear_run_folder  # noqa: F401 (clear_run_folder: API)
 from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple
 from .solver import Solver
 
@@ -58,20 +60,6 @@ def resolve_device(device: str | None):
                              "--device (device= in Python); `python -m sphwarp info` lists them")
     raise ValueError(f"device {device}: expected cpu, cuda or cuda:N (available here: {have}); "
                      "e.g. --device cpu (device='cpu' in Python)")
-
-
-RUN_FILES = ("summary.json", "config.resolved.yaml", "run.h5", CHECKPOINT_FILE, "particles.pvd", "particles_*.vtp",
-             "*.png")
-
-
-def clear_run_folder(out: str | Path) -> list[Path]:
-    """Delete the files a run writes (:data:`RUN_FILES`) from `out`, so that no frame of an earlier run
-    stays beside the new one; other files are left alone. Returns the deleted paths."""
-    out = Path(out)
-    gone = sorted({f for pattern in RUN_FILES for f in out.glob(pattern) if f.is_file()})
-    for f in gone:
-        f.unlink()
-    return gone
 
 
 def next_step(status: str, reason: str, causes: Mapping[str, int] | None = None) -> str:
@@ -166,11 +154,19 @@ class Simulation:
     written at `output.checkpoint_interval` and when a run completes or is interrupted): the same
     physics, a later tmax or other output allowed; `run.h5`, the frames and the metrics continue as if the
     run had never stopped. A checkpoint that does not fit the config raises a `CheckpointError`
-    before anything in the folder changes."""
+    before anything in the folder changes.
 
-    def __init__(self, cfg: Config, out_dir: str | Path, device=None, quiet: bool = True, resume: bool = False):
+    The run owns its folder while it runs (`sphwarp.io.run_folder`): a second writer is refused with a
+    `FolderLocked` naming the first; a folder that holds files but no run, or that no run should fill,
+    raises a `RunFolderError`. A run already in the folder is replaced (only the files its manifest
+    lists are deleted) unless `overwrite=False`, which refuses it."""
+
+    def __init__(self, cfg: Config, out_dir: str | Path, device=None, quiet: bool = True, resume: bool = False,
+                 overwrite: bool = True):
         self.cfg = cfg
         self.out = Path(out_dir)
+        self.folder = RunFolder(self.out, "resume" if resume else "overwrite" if overwrite else "new")
+        self.folder.check()  # the refusals that need no work first
         self.checkpoint = None
         if resume:  # before any work: a checkpoint that does not fit is refused with the folder untouched
             self.checkpoint = read_checkpoint(self.out)
@@ -184,9 +180,18 @@ class Simulation:
 
     # ------------------------------------------------------------------------------------------
     def run(self) -> dict:
-        cfg, d, sc = self.cfg, self.derived, self.scene
+        """Run into the folder, holding its lock throughout; returns the summary (also in summary.json)."""
+        for message in self.folder.open():  # the lock, then the checks again under it
+            warnings.warn(message, RunFolderWarning, stacklevel=2)
+        try:
+            return self._run()
+        finally:
+            self.folder.close()
+
+    def _run(self) -> dict:
+        cfg, d, sc, folder = self.cfg, self.derived, self.scene, self.folder
         ck = self.checkpoint
-        self.out.mkdir(parents=True, exist_ok=True)
+        folder.record("config.resolved.yaml", "summary.json")
         (self.out / "config.resolved.yaml").write_text(yaml.safe_dump(cfg.model_dump(), sort_keys=False))
         summary: dict[str, Any] = {
             "status": "running", "reason": "", "name": cfg.name, "case": cfg.case,
@@ -203,6 +208,7 @@ class Simulation:
         if cfg.output.hdf5:
             from .io import RunFile
 
+            folder.record("run.h5")
             h5 = RunFile(self.out / "run.h5", attrs={"name": cfg.name, "config": cfg.model_dump(),
                                                     "warp_version": wp.__version__, "device": str(self.device),
                                                     "git_revision": summary["git_revision"] or ""},
@@ -210,7 +216,8 @@ class Simulation:
         if cfg.output.vtk and cfg.output.frame_interval > 0:
             from .io import ParticleSeries
 
-            series = ParticleSeries(self.out, frames=ck["frames"] if ck is not None else ())
+            series = ParticleSeries(self.out, frames=ck["frames"] if ck is not None else (),
+                                    on_file=lambda path: folder.record(path.name))
         wall0 = time.perf_counter()
         # where the wall time went: building (scene on the device, kernels compiled), the steps themselves
         # (enqueued and waited for at each chunk's clock read) and the observers (gauges, diagnostics, frames)
@@ -225,6 +232,7 @@ class Simulation:
         def write_ckpt(t_now: float) -> None:
             """Write the restart checkpoint of the state now (a step end) and of everything observed so far."""
             wall_now = time.perf_counter() - wall0
+            folder.record(CHECKPOINT_FILE)
             write_checkpoint(self.out, {
                 "config": cfg.model_dump(), "git_revision": summary["git_revision"],
                 "resumed_from": summary.get("resumed_from", []),
@@ -365,7 +373,11 @@ class Simulation:
         if cfg.output.plot:
             try:
                 rows = {k: np.asarray(v) for k, v in diag.rows.items()}
-                p = self.case.plot(self.out, rows, summary["metrics"])
+                before = set(os.listdir(self.out))
+                try:
+                    p = self.case.plot(self.out, rows, summary["metrics"])
+                finally:
+                    folder.record_new(before)
                 summary["plot"] = p.name if p else None
             except Exception as exc:
                 summary["plot_error"] = f"{type(exc).__name__}: {exc}"
@@ -389,15 +401,18 @@ class Simulation:
 
 
 def run_case(config: str | Path | Mapping | Config, out_dir: str | Path, overrides: Mapping[str, Any] | None = None,
-             device: str | None = None, quiet: bool = True, resume: bool = False) -> dict:
+             device: str | None = None, quiet: bool = True, resume: bool = False, overwrite: bool = True) -> dict:
     """Run a case (YAML path, dict or Config) into `out_dir`; returns the summary dict (also in summary.json).
 
     Config errors raise :class:`sphwarp.config.loader.ConfigError` and an unavailable device a
     ``ValueError``, each naming what to change; everything after validation ends in a summary whose
     `status` says how the run ended, `reason` why and `next_step` what to change (empty if completed).
-    Unlike ``python -m sphwarp run``, it writes into a folder holding a run without asking. `resume=True`
-    goes on from the folder's checkpoint (see :class:`Simulation`); a checkpoint that does not fit the
-    config raises :class:`sphwarp.io.checkpoint.CheckpointError` naming the keys."""
+    Unlike ``python -m sphwarp run``, it replaces a run already in the folder without asking (the files
+    of that run only; `overwrite=False` refuses it). `resume=True` goes on from the folder's checkpoint
+    (see :class:`Simulation`); a checkpoint that does not fit the config raises
+    :class:`sphwarp.io.checkpoint.CheckpointError` naming the keys, a folder in use by another run
+    :class:`sphwarp.io.lock.FolderLocked`, a folder that cannot hold a run
+    :class:`sphwarp.io.run_folder.RunFolderError`."""
     cfg = config if isinstance(config, Config) and not overrides else load_config(
         config.model_dump() if isinstance(config, Config) else config, overrides)
-    return Simulation(cfg, out_dir, device=device, quiet=quiet, resume=resume).run()
+    return Simulation(cfg, out_dir, device=device, quiet=quiet, resume=resume, overwrite=overwrite).run()

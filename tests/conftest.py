@@ -39,6 +39,23 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 
+def sphwarp_cli(capsys, *argv) -> tuple[int, str]:
+    """`python -m sphwarp ARGV` in this process: exit code and stderr + stdout."""
+    import sphwarp.cli
+
+    code = sphwarp.cli.main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.err + out.out
+
+
+def one_error_line(text: str) -> str:
+    """The single `error: ...` line of a CLI's output (and no traceback)."""
+    assert "Traceback" not in text, text
+    lines = [line for line in text.splitlines() if line.startswith("error:")]
+    assert len(lines) == 1, text
+    return lines[0]
+
+
 def base_tank(**over):
     """A small 2D tank config dict used by several tests (0.4 m x 0.2 m of water, dp = 0.02 m)."""
     cfg = {

@@ -21,6 +21,8 @@ from calib.config import ConfigError as CalibConfigError
 from calib.config import load_config as load_calib_config
 from calib.config import parse_config
 from conftest import ROOT, base_tank
+from conftest import one_error_line as _one_error_line
+from conftest import sphwarp_cli as _sphwarp
 from sphwarp.api import ConfigError, build_scene, derive, load_config, run_case
 from sphwarp.cases.flume import FlumeCase
 from sphwarp.run import clear_run_folder, next_step
@@ -30,13 +32,6 @@ REFERENCE = "`python -m sphwarp reference`"
 
 # --------------------------------------------------------------------------------------------------
 # helpers
-
-
-def _sphwarp(capsys, *argv) -> tuple[int, str]:
-    """`python -m sphwarp ARGV` in this process: exit code and stderr + stdout."""
-    code = sphwarp.cli.main([str(a) for a in argv])
-    out = capsys.readouterr()
-    return code, out.err + out.out
 
 
 @pytest.fixture
@@ -52,14 +47,6 @@ def calib_cli(capsys):
 
     yield run
     logger.handlers[:] = handlers
-
-
-def _one_error_line(text: str) -> str:
-    """The single `error: ...` line of a CLI's output (and no traceback)."""
-    assert "Traceback" not in text, text
-    lines = [line for line in text.splitlines() if line.startswith("error:")]
-    assert len(lines) == 1, text
-    return lines[0]
 
 
 @pytest.fixture

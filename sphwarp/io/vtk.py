@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -144,13 +144,15 @@ class ParticleSeries:
     rewritten atomically to list all frames so far with their times, so the series on disk is valid
     whenever the run stops. A new series starts at frame 0 and overwrites files of an earlier one;
     ``frames`` (time, file name) continues one instead (a restart: its frames stay, the next is
-    numbered after them).
+    numbered after them). ``on_file(path)`` is called before a file is written for the first time
+    (a run lists it in its folder's manifest).
     """
 
     def __init__(self, folder: str | os.PathLike, name: str = "particles",
-                 frames: Iterable[tuple[float, str]] = ()):
+                 frames: Iterable[tuple[float, str]] = (), on_file: Callable[[Path], None] | None = None):
         self.folder = Path(folder)
         self.name = name
+        self.on_file = on_file
         self.folder.mkdir(parents=True, exist_ok=True)
         self._frames: list[tuple[float, Path]] = [(float(t), self.folder / Path(f).name) for t, f in frames]
 
@@ -169,7 +171,11 @@ class ParticleSeries:
         time = float(time)
         if not math.isfinite(time):
             raise ValueError(f"time must be finite, got {time}")
-        path = write_vtp(self.folder / f"{self.name}_{len(self._frames):05d}.vtp", points, point_data)
+        path = self.folder / f"{self.name}_{len(self._frames):05d}.vtp"
+        if self.on_file is not None:
+            self.on_file(path)
+            self.on_file(self.pvd_path)
+        path = write_vtp(path, points, point_data)
         self._frames.append((time, path))
         datasets = "".join(
             f'    <DataSet timestep="{frame_time!r}" group="" part="0" file={quoteattr(frame_path.name)}/>\n'

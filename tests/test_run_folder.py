@@ -1,0 +1,247 @@
+"""The run folder has one owner (`sphwarp.io.lock`, `sphwarp.io.run_folder`): a second writer is refused
+naming the first, a dead writer's lock is taken over with a warning, --overwrite deletes only what the
+previous run's manifest lists, and folders that are not run folders are refused before anything is written.
+No test here depends on timing: a lock held "by another process" is held by a second lock object or by a
+child process that says when it holds it, and is killed before the check."""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import sphwarp.io.lock as lock_module
+from calib.archive import design_key
+from calib.problem import RealDesigns
+from conftest import ROOT, base_tank
+from conftest import one_error_line as _error_line
+from conftest import sphwarp_cli as _cli
+from sphwarp.io.lock import FolderLock, FolderLocked, LockHolder, lock_status
+from sphwarp.io.run_folder import (LOCK_FILE, MANIFEST_FILE, RunFolder, RunFolderError, RunFolderWarning,
+                                   forbidden_reason, summary_status)
+from sphwarp.run import clear_run_folder, run_case
+
+TINY = base_tank(tmax=0.02, output={"frame_interval": 0.01, "plot": True, "progress": False})
+
+
+@pytest.fixture
+def case(tmp_path):
+    path = tmp_path / "case.yaml"
+    path.write_text(yaml.safe_dump(TINY))
+    return path
+
+
+def _holding_child(folder: Path) -> subprocess.Popen:
+    """A child process that holds `folder`'s run lock; returns once it says it holds it."""
+    code = ("import sys, time; from sphwarp.io.lock import FolderLock; lock = FolderLock(sys.argv[1]); "
+            "lock.acquire(); print('held', flush=True); time.sleep(600)")
+    child = subprocess.Popen([sys.executable, "-c", code, str(folder)], stdout=subprocess.PIPE, text=True,
+                             env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert child.stdout.readline().strip() == "held"
+    return child
+
+
+def _dead_pid() -> int:
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
+# --------------------------------------------------------------------------------------------------
+# the lock
+
+
+def test_second_lock_is_refused_naming_the_holder(tmp_path):
+    first, second = FolderLock(tmp_path), FolderLock(tmp_path)
+    assert first.acquire() is None
+    with pytest.raises(FolderLocked, match=rf"in use by pid {os.getpid()} on {socket.gethostname()} since \d{{4}}-"):
+        second.acquire()
+    first.release()
+    assert not (tmp_path / LOCK_FILE).exists()  # released: the file is gone, the next writer gets it
+    assert second.acquire() is None
+    second.release()
+
+
+def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path, case, capsys):
+    """Another process holds the folder: the API and the CLI refuse, naming it; nothing is written."""
+    out = tmp_path / "out"
+    out.mkdir()
+    child = _holding_child(out)
+    try:
+        with pytest.raises(FolderLocked, match=f"pid {child.pid}"):
+            run_case(TINY, out, device="cpu")
+        code, text = _cli(capsys, "run", case, "--out", out, "--quiet", "--device", "cpu")
+        assert code == 2 and f"is in use by pid {child.pid} on {socket.gethostname()}" in _error_line(text)
+        assert sorted(p.name for p in out.iterdir()) == [LOCK_FILE]
+        holder, live = lock_status(out / LOCK_FILE)
+        assert live is True and holder.pid == child.pid
+    finally:
+        child.kill()
+        child.wait()
+
+
+def test_lock_of_a_killed_run_is_taken_over_with_a_warning(tmp_path):
+    """kill -9 leaves the lock file; the kernel released its flock, so the next run takes it over."""
+    out = tmp_path / "out"
+    out.mkdir()
+    child = _holding_child(out)
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    holder, live = lock_status(out / LOCK_FILE)
+    assert holder.pid == child.pid and live is False
+    with pytest.warns(RunFolderWarning, match=f"took over the lock left by pid {child.pid}.*no longer running"):
+        s = run_case(TINY, out, device="cpu")
+    assert s["status"] == "completed" and not (out / LOCK_FILE).exists()
+
+
+def test_without_flock_the_pid_decides(tmp_path, monkeypatch):
+    """File systems without flock: a dead pid on this host is stale, a live one or another host's refused."""
+    monkeypatch.setattr(lock_module, "_try_flock", lambda fd, shared=False: None)
+    path = tmp_path / LOCK_FILE
+
+    def left_by(pid, host=socket.gethostname()):
+        path.write_text(json.dumps({"pid": pid, "host": host, "since": "2024-01-01T00:00:00", "command": "x"}))
+
+    left_by(_dead_pid())
+    lock = FolderLock(tmp_path)
+    assert "took over the lock left by pid" in lock.acquire()
+    lock.release()
+    left_by(os.getppid())  # alive: pytest's parent
+    with pytest.raises(FolderLocked, match=f"in use by pid {os.getppid()}"):
+        FolderLock(tmp_path).acquire()
+    left_by(1234, host="elsewhere")
+    with pytest.raises(FolderLocked, match=f"cannot be told from this host.*delete {path}"):
+        FolderLock(tmp_path).acquire()
+    assert LockHolder.parse(path.read_text()).host == "elsewhere"  # a refused lock is left as it was
+
+
+def test_a_crashed_run_reads_as_crashed(tmp_path):
+    """summary.json says running, but no live process holds the lock: the next look says crashed."""
+    (tmp_path / "summary.json").write_text(json.dumps({"status": "running"}))
+    child = _holding_child(tmp_path)
+    assert summary_status(tmp_path).startswith(f"running: pid {child.pid} on {socket.gethostname()} since ")
+    child.kill()
+    child.wait()
+    assert summary_status(tmp_path).startswith("crashed: it stopped without ending")
+    (tmp_path / LOCK_FILE).unlink()
+    assert summary_status(tmp_path).startswith("crashed")  # no lock file at all: the same
+
+
+# --------------------------------------------------------------------------------------------------
+# the manifest and --overwrite
+
+
+def test_manifest_lists_every_file_and_overwrite_deletes_only_those(tmp_path, case, capsys):
+    out = tmp_path / "out"
+    code, text = _cli(capsys, "run", case, "--out", out, "--quiet", "--device", "cpu")
+    assert code == 0, text
+    listed = set(json.loads((out / MANIFEST_FILE).read_text())["files"])
+    on_disk = {p.name for p in out.iterdir()}
+    assert on_disk <= listed and {"particles_00002.vtp", "diagnostics.png", "checkpoint.pkl", "run.h5"} <= on_disk
+    assert LOCK_FILE not in on_disk  # released at the end
+    (out / "notes.txt").write_text("mine")
+    (out / "particles_final.vtp").write_text("a file of the user's, named like a frame")
+    code, text = _cli(capsys, "run", case, "--out", out, "--quiet", "--device", "cpu")
+    assert code == 2 and "already holds a run (completed); pass --overwrite" in _error_line(text)
+    assert "--resume goes on from its checkpoint" in text
+    code, text = _cli(capsys, "run", case, "--out", out, "--quiet", "--device", "cpu", "--overwrite",
+                      "--set", "output.frame_interval=0")
+    assert code == 0, text
+    names = {p.name for p in out.iterdir()}
+    assert {"notes.txt", "particles_final.vtp"} <= names and "particles_00000.vtp" not in names
+
+
+def test_clear_run_folder_ignores_names_outside_the_folder(tmp_path):
+    (tmp_path / "run").mkdir()
+    (tmp_path / "keep.txt").write_text("outside")
+    (tmp_path / "run" / "summary.json").write_text("{}")
+    (tmp_path / "run" / MANIFEST_FILE).write_text(json.dumps({"files": ["../keep.txt", "/etc/hosts", "summary.json"]}))
+    assert clear_run_folder(tmp_path / "run") == [tmp_path / "run" / "summary.json"]
+    assert (tmp_path / "keep.txt").exists()
+
+
+def test_unreadable_manifest_deletes_nothing(tmp_path):
+    (tmp_path / MANIFEST_FILE).write_text("{not json")
+    (tmp_path / "run.h5").write_text("x")
+    with pytest.raises(RunFolderError, match="unreadable run manifest.*nothing is deleted"):
+        run_case(TINY, tmp_path, device="cpu")
+    assert (tmp_path / "run.h5").read_text() == "x"
+
+
+# --------------------------------------------------------------------------------------------------
+# folders that are no run folders
+
+
+def test_folder_with_files_but_no_run_is_refused(tmp_path, case, capsys):
+    out = tmp_path / "data"
+    out.mkdir()
+    (out / "measurements.csv").write_text("1,2\n")
+    for extra in ([], ["--overwrite"]):
+        code, text = _cli(capsys, "run", case, "--out", out, "--quiet", "--device", "cpu", *extra)
+        line = _error_line(text)
+        assert code == 2 and "holds files but no sphwarp run (measurements.csv)" in line
+        assert "choose another --out, or move those files away" in line
+    with pytest.raises(RunFolderError, match="holds files but no sphwarp run"):
+        run_case(TINY, out, device="cpu")
+    assert [p.name for p in out.iterdir()] == ["measurements.csv"]
+
+
+@pytest.mark.parametrize("folder, why", [
+    (Path("/"), "the root of the file system"),
+    (Path.home(), "your home folder"),
+    (ROOT, "the sphwarp project folder"),
+])
+def test_root_home_and_project_folder_are_refused(folder, why):
+    assert forbidden_reason(folder) == why
+    with pytest.raises(RunFolderError, match=f"is {why}; a run writes many files and needs a folder of its own"):
+        RunFolder(folder, "overwrite").check()
+
+
+def test_cli_refuses_the_root_before_writing(capsys, case):
+    code, text = _cli(capsys, "run", case, "--out", "/", "--quiet", "--overwrite")
+    assert code == 2 and "--out /: is the root of the file system" in _error_line(text)
+
+
+# --------------------------------------------------------------------------------------------------
+# calib: one folder per design, through the same run API
+
+
+class _Recorder:
+    def __init__(self):
+        self.tasks = []
+
+    def evaluate(self, tasks):
+        from calib.evaluate import Evaluation
+
+        self.tasks += tasks
+        for i, (spec, _, workdir) in enumerate(tasks):
+            yield i, Evaluation(np.zeros(1), "completed", "", 0.0, workdir, {})
+
+
+class _Archive:
+    def read(self):
+        return type("Data", (), {"key": [], "__len__": lambda self: 0})()
+
+    def append(self, *args):
+        pass
+
+
+def test_calib_designs_never_share_a_folder(tmp_path):
+    """Duplicates in a batch run once; distinct designs, phases' repeats and verify cases get their own folders."""
+    from calib.analytic import SPACE
+
+    runner = _Recorder()
+    designs = RealDesigns({"": None, "other": None}, SPACE, _Archive(), runner, tmp_path)
+    X = np.array([SPACE.lower, SPACE.upper, SPACE.lower])
+    designs.evaluate(X, phase=1)
+    designs.evaluate(X[:2], phase=3)  # cached: not run again
+    designs.evaluate(X[:1], phase=4, cases=["other"])
+    folders = [workdir for _, _, workdir in runner.tasks]
+    assert len(folders) == len(set(folders)) == 3
+    assert folders[0].endswith(f"phase1-{design_key(X[0])}") and "verify-other-" in folders[2]
