@@ -23,7 +23,6 @@ from calib.report import format_summary, write_report
 from calib.results import read_config, read_json, require_finished
 from calib.runners import ClusterLost, RunnerError, make_runner
 from calib.workflow import calibrate, verify
-from sphwarp.io.lock import FolderLocked
 
 
 def _positive(text: str) -> int:
@@ -101,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"{row['case']}: {row['status']} {row['reason']} {values} ({row['wall_time_s']:.3g} s)")
         finally:
             runner.close()
-    except (ConfigError, ArchiveMismatch, FileExistsError, FileNotFoundError, RunnerError, FolderLocked) as error:
+    except (ConfigError, ArchiveMismatch, FileExistsError, FileNotFoundError, RunnerError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     except CalibrationError as error:

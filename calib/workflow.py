@@ -33,7 +33,6 @@ from calib.results import (
 )
 from calib.runners import SerialRunner
 from calib.sensitivity import sensitivity
-from sphwarp.io.lock import FolderLock
 
 log = logging.getLogger("calib")
 LOCK_FILE = "calib.lock"
@@ -63,13 +62,19 @@ def _common_failure(designs: RealDesigns) -> str:
 
 @contextlib.contextmanager
 def _owned(out: Path):
-    """Hold the calibration folder's lock (``calib.lock``): one calibration writes into a folder at a
-    time; a second is refused with :class:`sphwarp.io.lock.FolderLocked` naming the first."""
+    """Hold the calibration folder's lock (``calib.lock``, sphwarp's folder lock): one calibration writes
+    into a folder at a time; a second is refused with a ``FileExistsError`` naming the first (pid, host,
+    since when)."""
+    from sphwarp.io.lock import FolderLock, FolderLocked  # lazily: calib imports without sphwarp
+
     if out.exists() and not out.is_dir():
         raise FileExistsError(f"{out} is a file, not a folder; choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     lock = FolderLock(out, LOCK_FILE)
-    taken_over = lock.acquire()
+    try:
+        taken_over = lock.acquire()
+    except FolderLocked as error:
+        raise FileExistsError(str(error)) from None
     if taken_over:
         log.warning("%s", taken_over)
     try:
