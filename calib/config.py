@@ -158,10 +158,15 @@ class CalibConfig(_Strict):
 
     @field_validator("evaluator")
     @classmethod
-    def _importable(cls, value: str) -> str:
+    def _importable(cls, value: str, info: ValidationInfo) -> str:
+        """Imported to check it, unless the config is only read (a calibration folder's, for a report):
+        reading a folder must not run code its config names."""
         from calib.evaluate import resolve_evaluator
 
-        resolve_evaluator(value)
+        if (info.context or {}).get("import_evaluator", True):
+            resolve_evaluator(value)
+        elif value.count(":") != 1 or not all(value.partition(":")[::2]):
+            raise ValueError(f"evaluator must look like 'package.module:function', got {value!r}")
         return value
 
     @field_validator("parameters")
@@ -253,10 +258,12 @@ def _known_keys(loc) -> str:
     return (f", did you mean '{guess[0]}'?" if guess else ", check its spelling") + f" (known here: {', '.join(known)})"
 
 
-def parse_config(data: dict[str, Any] | None, root: Path | None = None) -> CalibConfig:
-    """Validate a config mapping; relative paths resolve against ``root`` (default: working directory)."""
+def parse_config(data: dict[str, Any] | None, root: Path | None = None, import_evaluator: bool = True) -> CalibConfig:
+    """Validate a config mapping; relative paths resolve against ``root`` (default: working directory).
+    ``import_evaluator=False`` checks the evaluator's form without importing its module (reading only)."""
     try:
-        return CalibConfig.model_validate(data or {}, context={"root": root or Path.cwd()})
+        return CalibConfig.model_validate(data or {}, context={"root": root or Path.cwd(),
+                                                              "import_evaluator": import_evaluator})
     except ValidationError as error:
         raise ConfigError(_format(error)) from None
 
@@ -264,8 +271,9 @@ def parse_config(data: dict[str, Any] | None, root: Path | None = None) -> Calib
 EXAMPLES = "configs/calib/tiny_flume.yaml, calib/examples/pareto5.yaml"
 
 
-def load_config(path: str | Path) -> CalibConfig:
-    """Read and validate a YAML config file; raises :class:`ConfigError` with a one-line message."""
+def load_config(path: str | Path, import_evaluator: bool = True) -> CalibConfig:
+    """Read and validate a YAML config file; raises :class:`ConfigError` with a one-line message.
+    ``import_evaluator=False``: see :func:`parse_config`."""
     path = Path(path)
     if path.is_dir():
         raise ConfigError(f"{path}: is a folder; give a calibration config (YAML), e.g. {EXAMPLES}")
@@ -284,6 +292,6 @@ def load_config(path: str | Path) -> CalibConfig:
         raise ConfigError(f"{path}: the top level must be a mapping of keys (evaluator: ..., parameters: ...), "
                           f"got a {type(data).__name__}; start from one of {EXAMPLES}")
     try:
-        return parse_config(data, path.parent)
+        return parse_config(data, path.parent, import_evaluator)
     except ConfigError as error:
         raise ConfigError(f"{path}: {error}") from None

@@ -48,7 +48,9 @@ def write_config(path: str | Path, config: CalibConfig) -> None:
 
 
 def read_config(out_dir: str | Path) -> CalibConfig:
-    return load_config(Path(out_dir) / "config.yaml")
+    """A calibration folder's config, read without importing the evaluator it names (reading a folder runs
+    no code of it; the evaluator is imported when designs are run)."""
+    return load_config(Path(out_dir) / "config.yaml", import_evaluator=False)
 
 
 def require_finished(out_dir: str | Path) -> None:

@@ -18,8 +18,8 @@ import numpy as np
 import yaml
 
 from calib.archive import Archive
-from calib.config import CalibConfig
-from calib.evaluate import EvaluatorSpec
+from calib.config import CalibConfig, ConfigError
+from calib.evaluate import EvaluatorSpec, resolve_evaluator
 from calib.phases import CalibrationError, rank_by_rule, run_phase1, run_phase2, run_phase3, select_training
 from calib.problem import RealDesigns
 from calib.results import (
@@ -161,6 +161,10 @@ def verify(out_dir: str | Path, runner=None) -> dict:
 
 def _verify(out: Path, runner) -> dict:
     config = read_config(out)
+    try:  # verifying runs the calibration's evaluator: import it now, for a one-line error if it is gone
+        resolve_evaluator(config.evaluator)
+    except ValueError as error:
+        raise ConfigError(f"{out / 'config.yaml'}: {error}") from None
     if not config.verify:
         raise CalibrationError(
             f"{out / 'config.yaml'} has no verify cases; add a `verify:` list to it, e.g. "

@@ -30,7 +30,7 @@ from .config.loader import load_config
 from .config.schema import Config
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
-from .io.checkpoint import check_resumable, read_checkpoint, write_checkpoint
+from .io.checkpoint import CheckpointError, check_resumable, checkpoint_digest, read_checkpoint, write_checkpoint
 from .io.run_folder import RunFolder, RunFolderWarning, clear_run_folder  # noqa: F401 (clear_run_folder: API)
 from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple
 from .solver import Solver
@@ -72,7 +72,7 @@ def next_step(status: str, reason: str, causes: Mapping[str, int] | None = None)
                 "the traceback, and report it with summary.json")
     if status == "interrupted":
         resume = ("go on from where it stopped with `python -m sphwarp run CONFIG --out RUN_FOLDER --resume` (the "
-                  "folder's checkpoint.pkl; run_case(..., resume=True) in Python)")
+                  "folder's checkpoint.npz; run_case(..., resume=True) in Python)")
         if reason.startswith("wall-time limit"):
             return (resume + ", raising stability.wall_time_limit (or removing it); or make the run cheaper (a "
                     "coarser dp, a shorter tmax); `python -m sphwarp validate CONFIG` estimates the cost")
@@ -184,6 +184,9 @@ class Simulation:
         for message in self.folder.open():  # the lock, then the checks again under it
             warnings.warn(message, RunFolderWarning, stacklevel=2)
         try:
+            if self.checkpoint is not None and checkpoint_digest(self.out) != self.checkpoint["sha256"]:
+                raise CheckpointError(f"{self.out / CHECKPOINT_FILE}: changed since it was read (another run wrote "
+                                      "it meanwhile); start the resume again")
             return self._run()
         finally:
             self.folder.close()

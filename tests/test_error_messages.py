@@ -270,7 +270,7 @@ def test_sphwarp_failed_run_says_how_to_get_the_traceback(monkeypatch, tmp_path)
 @pytest.mark.parametrize("status, reason, causes, expect", [
     ("completed", "", {}, ""),
     ("interrupted", "stopped by the user (Ctrl-C)", {}, "--out RUN_FOLDER --resume"),
-    ("interrupted", "wall-time limit of 10 s reached at t = 0.1 s", {}, "--resume` (the folder's checkpoint.pkl"),
+    ("interrupted", "wall-time limit of 10 s reached at t = 0.1 s", {}, "--resume` (the folder's checkpoint.npz"),
     ("interrupted", "wall-time limit of 10 s reached at t = 0.1 s", {}, "raising stability.wall_time_limit"),
     ("unstable", "the time step collapsed: dt had to be raised", {}, "lower physics.cfl, raise physics.alpha"),
     ("unstable", "3 of 200 fluid particles excluded", {"left_domain": 3}, "enlarge `domain`"),

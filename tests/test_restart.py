@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
 import shutil
 import signal
 from pathlib import Path
@@ -22,7 +21,7 @@ import pytest
 import sphwarp.run as run_module
 from sphwarp.cli import main
 from sphwarp.config.loader import load_config
-from sphwarp.io.checkpoint import CheckpointError, config_changes
+from sphwarp.io.checkpoint import FILENAME, CheckpointError, config_changes, read_checkpoint
 from sphwarp.run import Simulation, run_case
 from sphwarp.solver import Solver
 
@@ -34,8 +33,7 @@ OVER = {"dp": 0.04, "output.frame_interval": 0.1, "gauges.profile.times": [0.45]
 
 
 def _state(folder: Path) -> dict:
-    with open(folder / "checkpoint.pkl", "rb") as f:
-        return pickle.load(f)["solver"]
+    return read_checkpoint(folder)["solver"]
 
 
 def _series(folder: Path) -> dict[str, np.ndarray]:
@@ -70,7 +68,7 @@ def straight(tmp_path_factory):
 def first_half(tmp_path_factory):
     """The same run to 0.3 s with a checkpoint every 0.1 s; the one at ~0.1 s is kept aside."""
     out = tmp_path_factory.mktemp("first_half")
-    kept = out.parent / (out.name + "_ck01.pkl")
+    kept = out.parent / (out.name + "_ck01.npz")
     write = run_module.write_checkpoint
 
     def spy(folder, payload):
@@ -114,7 +112,7 @@ def test_resume_from_an_older_checkpoint_cuts_the_later_rows(straight, first_hal
     """A kill after the checkpoint at 0.1 s (the file has rows to 0.3 s): resuming cuts run.h5 back to the
     checkpoint's rows and gives the straight run again, profiles included."""
     shutil.copytree(first_half[0], tmp_path / "run")
-    shutil.copy(first_half[1], tmp_path / "run" / "checkpoint.pkl")
+    shutil.copy(first_half[1], tmp_path / "run" / FILENAME)
     s = run_case(FLUME, tmp_path / "run", device="cpu", overrides={**OVER, "tmax": 0.6}, resume=True)
     assert s["status"] == "completed" and s["resumed_from"][0]["time"] == pytest.approx(0.1, abs=2e-3)
     _assert_same_run(tmp_path / "run", straight[0])
@@ -164,7 +162,7 @@ def test_resume_refuses_what_would_change_the_computation(first_half):
         Simulation(cfg, folder, device="cpu", resume=True)
     with pytest.raises(CheckpointError, match="already at or past tmax = 0.2"):
         Simulation(load_config(FLUME, {**OVER, "tmax": 0.2}), folder, device="cpu", resume=True)
-    with pytest.raises(CheckpointError, match="no checkpoint.pkl"):
+    with pytest.raises(CheckpointError, match="no checkpoint.npz"):
         Simulation(load_config(FLUME, {**OVER, "tmax": 0.6}), folder / "nowhere", device="cpu", resume=True)
     assert {p.name: p.stat().st_mtime_ns for p in folder.iterdir()} == before
     # what may change: the end, the output, the host-side stop rules
@@ -182,7 +180,7 @@ def test_cli_resume(first_half, tmp_path, capsys):
     assert main([*args, "--resume", "--overwrite"]) == 2
     assert "exclude each other" in capsys.readouterr().err
     assert main([*args[:3], str(tmp_path / "empty"), *args[4:], "--resume"]) == 2
-    assert "no checkpoint.pkl" in capsys.readouterr().err
+    assert "no checkpoint.npz" in capsys.readouterr().err
     assert main([*args, "--tmax", "0.4", "--resume"]) == 0
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert s["status"] == "completed" and s["sim_time"] >= 0.4 and len(s["resumed_from"]) == 1

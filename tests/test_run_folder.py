@@ -143,7 +143,7 @@ def test_manifest_lists_every_file_and_overwrite_deletes_only_those(tmp_path, ca
     assert code == 0, text
     listed = set(json.loads((out / MANIFEST_FILE).read_text())["files"])
     on_disk = {p.name for p in out.iterdir()}
-    assert on_disk <= listed and {"particles_00002.vtp", "diagnostics.png", "checkpoint.pkl", "run.h5"} <= on_disk
+    assert on_disk <= listed and {"particles_00002.vtp", "diagnostics.png", "checkpoint.npz", "run.h5"} <= on_disk
     assert LOCK_FILE not in on_disk  # released at the end
     (out / "notes.txt").write_text("mine")
     (out / "particles_final.vtp").write_text("a file of the user's, named like a frame")
@@ -245,3 +245,18 @@ def test_calib_designs_never_share_a_folder(tmp_path):
     folders = [workdir for _, _, workdir in runner.tasks]
     assert len(folders) == len(set(folders)) == 3
     assert folders[0].endswith(f"phase1-{design_key(X[0])}") and "verify-other-" in folders[2]
+
+
+def test_a_second_calibration_into_a_folder_in_use_is_refused(tmp_path):
+    from calib.config import parse_config
+    from calib.workflow import LOCK_FILE as CALIB_LOCK
+    from calib.workflow import calibrate
+
+    holder = FolderLock(tmp_path, CALIB_LOCK)
+    holder.acquire()
+    try:
+        with pytest.raises(FileExistsError, match=f"in use by pid {os.getpid()}"):
+            calibrate(parse_config({"evaluator": "calib.analytic:pareto5"}), tmp_path)
+    finally:
+        holder.release()
+    assert list(tmp_path.iterdir()) == []

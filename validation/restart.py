@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import pickle
 import sys
 import tempfile
 import time
@@ -27,6 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sphwarp.api import run_case  # noqa: E402
+from sphwarp.io.checkpoint import read_checkpoint  # noqa: E402
 
 
 def _series(folder: Path) -> dict:
@@ -52,7 +52,7 @@ def main() -> None:
     b = run_case(args.config, tmp / "resumed", device=args.device, overrides={**over, "tmax": args.tmax}, resume=True)
     rows = {"device": a["device_name"], "particles": a["particles_fluid"] + a["particles_boundary"],
             "steps": [a["steps"], b["steps"]], "status": [a["status"], b["status"]], "state": {}, "series": {}}
-    sa, sb = (pickle.load(open(tmp / k / "checkpoint.pkl", "rb"))["solver"] for k in ("straight", "resumed"))
+    sa, sb = (read_checkpoint(tmp / k)["solver"] for k in ("straight", "resumed"))
     for k in sa["arrays"]:
         x, y = sa["arrays"][k], sb["arrays"][k]
         rows["state"][k] = {"bitwise": bool(np.array_equal(x, y)),

@@ -319,7 +319,7 @@ class Output(_Strict):
     plot: bool = Field(True, description="write the case plot (PNG)")
     progress: bool = Field(True, description="progress bar on a terminal (never when quiet)")
     checkpoint: bool = Field(
-        True, description="write the restart checkpoint checkpoint.pkl when the run completes or is interrupted "
+        True, description="write the restart checkpoint checkpoint.npz when the run completes or is interrupted "
         "(and every checkpoint_interval): `run --resume` goes on from it, e.g. with a larger tmax"
     )
     checkpoint_interval: Optional[float] = Field(

@@ -1,6 +1,6 @@
 """Restart checkpoints: everything a run needs to go on from a step end as if it had never stopped.
 
-A checkpoint (``checkpoint.pkl`` in the run folder) holds the solver's device state in its slot
+A checkpoint (``checkpoint.npz`` in the run folder) holds the solver's device state in its slot
 order (positions float64 and float32, velocity, density, code, scene index; dt, time, step count,
 exclusion counters), the host state of the observers and the case (next event times, the gauge and
 diagnostics series kept for the metrics), how many rows each ``run.h5`` series had and which
@@ -8,11 +8,17 @@ ParaView frames existed, and the resolved config. Restoring the slot order as it
 continuation step for step the computation of an uninterrupted run (bit for bit on the CPU; on CUDA
 up to the order of atomic additions, which no two runs share anyway).
 
-It is written atomically (temporary file + ``os.replace``) after ``run.h5`` has been flushed, so a
-kill at any moment leaves the previous checkpoint or the new one, never half of one, and the file's
-series are at least as long as the checkpoint says (longer rows are cut on resume). The format is a
-pickle of NumPy arrays and plain Python values with a format number: load only checkpoints you
-wrote (unpickling runs code of the file).
+The format is data only, so that reading a checkpoint can never run code: an ``.npz`` (a zip of
+``.npy`` arrays, read with ``allow_pickle=False``) whose member ``header.json`` holds the payload's
+structure as JSON, every array replaced by a reference to its member and every value JSON cannot hold
+exactly (NumPy scalars, non-finite floats, tuples) tagged so that it comes back with its type and bits;
+the member ``checksum.sha256`` is the SHA-256 of the header and of every array member, checked on
+reading. A damaged, truncated, foreign or older (pickle) file is refused with one line saying what it
+is and what to do.
+
+It is written atomically (temporary file, fsync, ``os.replace``) after ``run.h5`` has been flushed, so
+a kill at any moment leaves the previous checkpoint or the new one, never half of one, and the file's
+series are at least as long as the checkpoint says (longer rows are cut on resume).
 
 DualSPHysics's counterpart is a restart from a PART file (``-partbegin``); as there, the physics may
 not change across a restart, while the end time and the output may.
@@ -20,31 +26,141 @@ not change across a restart, while the end time and the output may.
 
 from __future__ import annotations
 
+import hashlib
+import io
+import json
+import math
 import os
-import pickle
+import zipfile
 from pathlib import Path
 from typing import Any, Mapping
 
-FORMAT = 1
-FILENAME = "checkpoint.pkl"
+import numpy as np
+
+FORMAT = "sphwarp-checkpoint"
+VERSION = 2  # 1 was a pickle (checkpoint.pkl), no longer read
+FILENAME = "checkpoint.npz"
+OLD_FILENAME = "checkpoint.pkl"
+_HEADER, _CHECKSUM, _KIND = "header.json", "checksum.sha256", "__kind__"
+_REQUIRED = ("config", "solver", "observers", "case", "h5_rows", "frames", "resumed_from", "wall_time_s",
+             "wall_time_split_s")
 
 #: Config keys a resumed run may change: when it ends, what it writes, when it stops as unstable or
 #: interrupted, and how its objectives are windowed. Everything else fixes the computation.
 RESUMABLE_KEYS = ("tmax", "name", "output", "objectives", "stability.wall_time_limit",
                   "stability.max_excluded_fraction", "stability.max_dt_min_steps")
 
+_RESTART = "start the run again without --resume (--overwrite replaces it; run.h5 and the frames so far stay readable)"
+
 
 class CheckpointError(ValueError):
     """A checkpoint that is missing, unreadable or does not belong to the config it is resumed with."""
 
 
+# ---------------------------------------------------------------------------------------------------
+# the payload as JSON + arrays, exactly
+
+
+def _encode(value: Any, arrays: list[np.ndarray]) -> Any:
+    """`value` as JSON data; arrays are appended to `arrays` and referenced by their index."""
+
+    def array(a: np.ndarray) -> str:
+        if a.dtype.hasobject:
+            raise TypeError("a checkpoint holds no object arrays")
+        arrays.append(np.ascontiguousarray(a))
+        return f"a{len(arrays) - 1}"
+
+    if value is None or isinstance(value, (bool, str)) and not isinstance(value, np.generic):
+        return value
+    if isinstance(value, np.generic):  # before int/float: np.float64 is a float
+        a = np.asarray(value)
+        if a.dtype.hasobject:
+            raise TypeError("a checkpoint holds no object scalars")
+        return {_KIND: "scalar", "dtype": a.dtype.str, "hex": a.tobytes().hex()}
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else {_KIND: "float", "value": repr(value)}
+    if isinstance(value, np.ndarray):
+        return {_KIND: "array", "key": array(value)}
+    if isinstance(value, tuple):
+        return {_KIND: "tuple", "items": _encode(list(value), arrays)}
+    if isinstance(value, list):
+        if value and all(type(v) is float for v in value):
+            return {_KIND: "floats", "key": array(np.array(value, dtype=np.float64))}
+        if value and all(type(v) is int for v in value) and all(-2**63 <= v < 2**63 for v in value):
+            return {_KIND: "ints", "key": array(np.array(value, dtype=np.int64))}
+        first = value[0] if value else None
+        if isinstance(first, (np.generic, np.ndarray)) and not np.asarray(first).dtype.hasobject and all(
+                type(v) is type(first) and np.asarray(v).dtype == np.asarray(first).dtype
+                and np.shape(v) == np.shape(first) for v in value):
+            kind = "scalars" if isinstance(first, np.generic) else "rows"
+            return {_KIND: kind, "key": array(np.stack([np.asarray(v) for v in value]))}
+        return [_encode(v, arrays) for v in value]
+    if isinstance(value, Mapping):
+        if not all(isinstance(k, str) for k in value) or _KIND in value:
+            raise TypeError(f"a checkpoint's mappings have string keys other than {_KIND!r}")
+        return {k: _encode(v, arrays) for k, v in value.items()}
+    raise TypeError(f"a checkpoint holds no {type(value).__name__}")
+
+
+def _decode(tree: Any, arrays: Mapping[str, np.ndarray]) -> Any:
+    if isinstance(tree, list):
+        return [_decode(v, arrays) for v in tree]
+    if not isinstance(tree, dict):
+        return tree
+    kind = tree.get(_KIND)
+    if kind is None:
+        return {k: _decode(v, arrays) for k, v in tree.items()}
+    if kind == "scalar":
+        return np.frombuffer(bytes.fromhex(tree["hex"]), dtype=np.dtype(tree["dtype"]))[0]
+    if kind == "float":
+        return float(tree["value"])
+    if kind == "tuple":
+        return tuple(_decode(tree["items"], arrays))
+    a = arrays[tree["key"]]
+    if kind == "array":
+        return a
+    if kind in ("floats", "ints"):
+        return a.tolist()
+    if kind == "scalars":
+        return list(a)
+    if kind == "rows":
+        return [row.copy() for row in a]
+    raise ValueError(f"unknown tag {kind!r}")
+
+
+def _npy_bytes(a: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.lib.format.write_array(buf, a, allow_pickle=False)
+    return buf.getvalue()
+
+
+# ---------------------------------------------------------------------------------------------------
+
+
 def write_checkpoint(folder: str | os.PathLike, payload: Mapping[str, Any]) -> Path:
     """Write `payload` as the folder's checkpoint (atomic); returns its path."""
+    from .. import __version__
+
     path = Path(folder) / FILENAME
+    arrays: list[np.ndarray] = []
+    tree = _encode(dict(payload), arrays)
+    header = json.dumps({"format": FORMAT, "version": VERSION, "sphwarp_version": __version__,
+                         "arrays": [f"a{i}" for i in range(len(arrays))], "payload": tree}).encode()
+    digest = hashlib.sha256(header)
     tmp = path.with_name(f".{FILENAME}.{os.getpid()}.tmp")
     try:
         with open(tmp, "wb") as f:
-            pickle.dump({"format": FORMAT, **payload}, f, protocol=pickle.HIGHEST_PROTOCOL)
+            with zipfile.ZipFile(f, "w", zipfile.ZIP_STORED) as z:
+                z.writestr(_HEADER, header)
+                for i, a in enumerate(arrays):
+                    data = _npy_bytes(a)
+                    digest.update(data)
+                    z.writestr(f"a{i}.npy", data)
+                z.writestr(_CHECKSUM, digest.hexdigest())
+            f.flush()
+            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
@@ -53,23 +169,90 @@ def write_checkpoint(folder: str | os.PathLike, payload: Mapping[str, Any]) -> P
 
 
 def read_checkpoint(folder: str | os.PathLike) -> dict[str, Any]:
-    """The checkpoint of run folder `folder`; a :class:`CheckpointError` saying why when there is none."""
+    """The checkpoint of run folder `folder` (its payload, and `sha256`: the file's checksum); a
+    :class:`CheckpointError` saying what is wrong and what to do when there is none or it cannot be
+    used. Never runs code of the file."""
     path = Path(folder) / FILENAME
     if not path.is_file():
+        if (Path(folder) / OLD_FILENAME).is_file():
+            raise CheckpointError(f"{Path(folder) / OLD_FILENAME}: {_PICKLE}")
         raise CheckpointError(
             f"{folder}: no {FILENAME} to resume from: the run wrote none (it ended unstable or failed, or was "
             "killed before its first output.checkpoint_interval, or output.checkpoint was false); run it again "
             "without --resume (--overwrite replaces the folder)")
     try:
         with open(path, "rb") as f:
-            data = pickle.load(f)
-    except Exception as exc:
-        raise CheckpointError(f"{path}: unreadable checkpoint ({type(exc).__name__}: {exc}); run again without "
-                              "--resume") from None
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise CheckpointError(f"{path}: checkpoint format {data.get('format') if isinstance(data, dict) else '?'}, "
-                              f"this sphwarp reads format {FORMAT}; run again without --resume")
-    return data
+            magic = f.read(4)
+            if magic[:1] == b"\x80":
+                raise CheckpointError(f"{path}: {_PICKLE}")
+            if magic != b"PK\x03\x04":
+                what = "empty (a truncated write)" if not magic else "not a sphwarp checkpoint (not an .npz file)"
+                raise CheckpointError(f"{path}: {what}; {_RESTART}")
+            f.seek(0)
+            return _read_npz(f, path)
+    except OSError as exc:
+        raise CheckpointError(f"{path}: cannot read the checkpoint ({exc}); check its permissions, or "
+                              f"{_RESTART}") from None
+
+
+_PICKLE = ("a checkpoint in the old pickle format, which this sphwarp does not load (loading a pickle can run "
+           "any code it holds); finish that run with the sphwarp version that wrote it, or " + _RESTART)
+
+
+def _read_npz(f, path: Path) -> dict[str, Any]:
+    damaged = f"{path}: the checkpoint is damaged ({{}}); {_RESTART}, or put back a copy of the file"
+    try:
+        z = zipfile.ZipFile(f)
+    except zipfile.BadZipFile:
+        raise CheckpointError(damaged.format("truncated or corrupt: not a complete .npz archive")) from None
+    with z:
+        names = set(z.namelist())
+        if _HEADER not in names:
+            raise CheckpointError(f"{path}: an .npz file, but not a sphwarp checkpoint (no {_HEADER}); "
+                                  f"{_RESTART}")
+        try:
+            header_bytes = z.read(_HEADER)
+            header = json.loads(header_bytes)
+            if not isinstance(header, dict) or header.get("format") != FORMAT:
+                raise CheckpointError(f"{path}: an .npz file, but not a sphwarp checkpoint; {_RESTART}")
+            version = header.get("version")
+            if not isinstance(version, int) or version > VERSION:
+                raise CheckpointError(
+                    f"{path}: checkpoint version {version!r} of sphwarp {header.get('sphwarp_version', '?')}, newer "
+                    f"than this sphwarp reads ({VERSION}); resume with that sphwarp version, or {_RESTART}")
+            keys = list(header["arrays"])
+            missing = [k for k in keys if f"{k}.npy" not in names] + ([_CHECKSUM] if _CHECKSUM not in names else [])
+            if missing:
+                raise CheckpointError(damaged.format(f"members {', '.join(missing[:3])} missing"))
+            digest = hashlib.sha256(header_bytes)
+            blobs = {}
+            for k in keys:
+                blobs[k] = z.read(f"{k}.npy")
+                digest.update(blobs[k])
+            if z.read(_CHECKSUM).decode("ascii", "replace").strip() != digest.hexdigest():
+                raise CheckpointError(damaged.format("its SHA-256 checksum does not match its contents"))
+            arrays = {k: np.lib.format.read_array(io.BytesIO(b), allow_pickle=False) for k, b in blobs.items()}
+            payload = _decode(header["payload"], arrays)
+        except CheckpointError:
+            raise
+        except (zipfile.BadZipFile, ValueError, KeyError, TypeError, IndexError, EOFError) as exc:
+            reason = "a member's CRC does not match" if isinstance(exc, zipfile.BadZipFile) else (
+                f"{type(exc).__name__}: {exc}")
+            raise CheckpointError(damaged.format(reason)) from None
+    missing = [k for k in _REQUIRED if not isinstance(payload, dict) or k not in payload]
+    if missing:
+        raise CheckpointError(damaged.format(f"no {', '.join(missing)}"))
+    return {**payload, "sha256": digest.hexdigest()}
+
+
+def checkpoint_digest(folder: str | os.PathLike) -> str | None:
+    """The SHA-256 the folder's checkpoint records (None if there is none or it cannot be read): cheap, to
+    see whether the file changed since it was read."""
+    try:
+        with zipfile.ZipFile(Path(folder) / FILENAME) as z:
+            return z.read(_CHECKSUM).decode("ascii", "replace").strip()
+    except (OSError, zipfile.BadZipFile, KeyError):
+        return None
 
 
 def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
