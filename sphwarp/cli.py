@@ -1,6 +1,7 @@
-"""Command line: `python -m sphwarp run | validate | info | reference`.
+"""Command line: `python -m sphwarp run | validate | status | info | reference`.
 
-Exit codes: 0 completed; 2 bad input (config, flags, device); 3 unstable; 1 failed; 130 interrupted.
+Exit codes: 0 completed; 2 bad input (config, flags, device, run folder); 3 unstable; 1 failed; 130 interrupted
+(Ctrl-C), 143 interrupted by SIGTERM.
 """
 
 from __future__ import annotations
@@ -12,11 +13,12 @@ import warnings
 from pathlib import Path
 
 EXIT = {"completed": 0, "failed": 1, "unstable": 3, "interrupted": 130}
+EXIT_SIGTERM = 143  # interrupted by SIGTERM (128 + 15, as the shell reports it)
 
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m sphwarp", description="WCSPH wave-flume solver in NVIDIA Warp.")
-    sub = p.add_subparsers(dest="command", required=True, metavar="{run,validate,info,reference}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{run,validate,status,info,reference}")
 
     r = sub.add_parser("run", help="run a case into a run folder",
                        description="Run a case. Writes config.resolved.yaml, summary.json, run.h5, "
@@ -39,6 +41,9 @@ def _parser() -> argparse.ArgumentParser:
     _overrides(v)
     v.add_argument("--json", action="store_true", help="print JSON instead of a table")
 
+    st = sub.add_parser("status", help="how the run in a run folder stands: running (by whom), crashed, or how it "
+                                       "ended, and what to do next")
+    st.add_argument("folder", help="run folder (the --out of a run)")
     sub.add_parser("info", help="versions and the devices Warp sees")
     sub.add_parser("reference", help="print the config reference (every key, type, default, range, meaning)")
     return p
@@ -89,6 +94,8 @@ def main(argv=None) -> int:
     try:
         if args.command == "info":
             return _info()
+        if args.command == "status":
+            return _status(Path(args.folder))
         if args.command == "reference":
             from .config.reference import reference_markdown
 
@@ -216,7 +223,42 @@ def _run(cfg, args) -> int:
         print(f"warning: no plot ({s['plot_error']}); the run's data are intact; --set output.plot=false "
               "skips the plot", file=sys.stderr)
     print(f"output: {out}/ (particles.pvd for ParaView, run.h5, summary.json)")
-    return EXIT[s["status"]]
+    return EXIT_SIGTERM if s.get("stopped_by_signal") == "SIGTERM" else EXIT[s["status"]]
+
+
+def _status(folder: Path) -> int:
+    """One line on the run in `folder` (a run marked running whose lock no live process holds: crashed),
+    and the next step when it did not complete. Exit 0, or 2 when the folder holds no run."""
+    from .io.checkpoint import FILENAME as CHECKPOINT_FILE
+    from .io.checkpoint import CheckpointError, read_checkpoint
+    from .io.run_folder import inspect_folder, summary_status
+
+    if inspect_folder(folder).kind not in ("run", "legacy"):
+        raise _UsageError(f"{folder}: holds no sphwarp run (no manifest.json or summary.json); give the --out "
+                          "folder of a run")
+    status = summary_status(folder)
+    try:
+        summary = json.loads((folder / "summary.json").read_text())
+    except (OSError, ValueError):
+        summary = {}
+    line = f"{folder}: {status}"
+    if summary.get("status") not in (None, "running"):
+        line += f", t = {summary.get('sim_time', 0):.4g} of {summary.get('tmax', 0):g} s, {summary.get('steps', 0)} steps"
+        if summary.get("reason"):
+            line += f" ({summary['reason']})"
+    print(line)
+    if status.startswith("crashed"):
+        try:
+            t = read_checkpoint(folder)["solver"]["time"]
+            print(f"next step: go on from its checkpoint at t = {t:.4g} s with `python -m sphwarp run "
+                  f"{folder / 'config.resolved.yaml'} --out {folder} --resume`")
+        except CheckpointError as exc:
+            why = "it wrote none" if not (folder / CHECKPOINT_FILE).exists() else str(exc)
+            print(f"next step: no checkpoint to resume from ({why}); start again with --overwrite "
+                  "(output.checkpoint_interval makes a killed run resumable)")
+    elif summary.get("next_step"):
+        print(f"next step: {summary['next_step']}")
+    return 0
 
 
 def _info() -> int:

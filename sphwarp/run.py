@@ -7,7 +7,6 @@ stability monitor stay responsive without a synchronisation per step.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
@@ -127,24 +126,44 @@ def _json_default(v):
     raise TypeError(type(v).__name__)
 
 
-@contextlib.contextmanager
-def _deferred_interrupt():
-    """Ctrl-C during the steps sets a flag instead of raising, so the run stops at the end of a chunk of
-    whole steps (a state a checkpoint can hold), never between two kernels of a step. Only in the main
-    thread (a signal handler cannot be set elsewhere; there the interrupt is not deferred)."""
-    flag = {"set": False}
-    if threading.current_thread() is not threading.main_thread():
-        yield flag
-        return
+STOP_SIGNALS = {signal.SIGINT: "stopped by the user (Ctrl-C)",
+                signal.SIGTERM: "stopped by SIGTERM (a kill, or the batch system ending the job)"}
 
-    def handler(signum, frame):
-        flag["set"] = True
 
-    old = signal.signal(signal.SIGINT, handler)
-    try:
-        yield flag
-    finally:
-        signal.signal(signal.SIGINT, old)
+class Stopped(KeyboardInterrupt):
+    """SIGINT or SIGTERM received during a run (`signum`); a KeyboardInterrupt, as Ctrl-C always was."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class _StopSignals:
+    """SIGINT and SIGTERM during a run, handled alike: between chunks of steps they raise :class:`Stopped`;
+    while `deferred` (inside a chunk, so that the run stops at a whole step a checkpoint can hold, and
+    while the final checkpoint and summary are written) they are only recorded in `received`. Only in the
+    main thread (a signal handler cannot be set elsewhere; there signals keep their default action)."""
+
+    def __init__(self):
+        self.deferred, self.received, self._old = False, None, {}
+
+    def _handler(self, signum, frame):
+        self.received = self.received or signum
+        if not self.deferred:
+            raise Stopped(signum)
+
+    def raise_if_received(self) -> None:
+        if self.received is not None:
+            raise Stopped(self.received)
+
+    def __enter__(self) -> _StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            self._old = {s: signal.signal(s, self._handler) for s in STOP_SIGNALS}
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        for s, old in self._old.items():
+            signal.signal(s, old)
 
 
 class Simulation:
@@ -180,18 +199,21 @@ class Simulation:
 
     # ------------------------------------------------------------------------------------------
     def run(self) -> dict:
-        """Run into the folder, holding its lock throughout; returns the summary (also in summary.json)."""
-        for message in self.folder.open():  # the lock, then the checks again under it
-            warnings.warn(message, RunFolderWarning, stacklevel=2)
-        try:
-            if self.checkpoint is not None and checkpoint_digest(self.out) != self.checkpoint["sha256"]:
-                raise CheckpointError(f"{self.out / CHECKPOINT_FILE}: changed since it was read (another run wrote "
-                                      "it meanwhile); start the resume again")
-            return self._run()
-        finally:
-            self.folder.close()
+        """Run into the folder, holding its lock throughout; returns the summary (also in summary.json).
+        SIGINT (Ctrl-C) and SIGTERM end the run as interrupted at the end of a chunk of whole steps, with
+        its checkpoint and summary written (`stopped_by_signal` in the summary)."""
+        with _StopSignals() as signals:
+            for message in self.folder.open():  # the lock, then the checks again under it
+                warnings.warn(message, RunFolderWarning, stacklevel=2)
+            try:
+                if self.checkpoint is not None and checkpoint_digest(self.out) != self.checkpoint["sha256"]:
+                    raise CheckpointError(f"{self.out / CHECKPOINT_FILE}: changed since it was read (another run "
+                                          "wrote it meanwhile); start the resume again")
+                return self._run(signals)
+            finally:
+                self.folder.close()
 
-    def _run(self) -> dict:
+    def _run(self, signals: _StopSignals) -> dict:
         cfg, d, sc, folder = self.cfg, self.derived, self.scene, self.folder
         ck = self.checkpoint
         folder.record("config.resolved.yaml", "summary.json")
@@ -310,10 +332,10 @@ class Simulation:
                 target = min([o.next_time for o in observers] + [cfg.tmax])
                 n = max(1, min(chunk, int(math.ceil((target - t) / max(dt, 1e-12)))))
                 wall_last = time.perf_counter()
-                with _deferred_interrupt() as interrupt:
-                    solver.advance(n)
-                if interrupt["set"]:
-                    raise KeyboardInterrupt
+                signals.deferred = True
+                solver.advance(n)
+                signals.deferred = False
+                signals.raise_if_received()
                 t_prev = t
                 t, steps, dt = solver.clock()
                 split["stepping"] += time.perf_counter() - wall_last
@@ -322,13 +344,17 @@ class Simulation:
                 if progress is not None:
                     progress.update(min(t, cfg.tmax) - min(t_prev, cfg.tmax))
                     progress.set_postfix_str(f"{rate:.0f} steps/s, step {steps}")
-        except KeyboardInterrupt:
-            status, reason = "interrupted", "stopped by the user (Ctrl-C)"
+        except KeyboardInterrupt as exc:
+            signum = exc.signum if isinstance(exc, Stopped) else signal.SIGINT
+            status, reason = "interrupted", STOP_SIGNALS[signum]
+            summary["stopped_by_signal"] = signal.Signals(signum).name
+            signals.received = None  # handled: only a signal from now on cuts the ending short
         except Exception as exc:  # the run folder must still say what happened
             status, reason = "failed", f"{type(exc).__name__}: {exc}"
             if os.environ.get("SPHWARP_DEBUG"):
                 raise
         finally:
+            signals.deferred = True  # from here on a signal waits: the checkpoint and summary get written
             if progress is not None:
                 progress.close()
         wall = time.perf_counter() - wall0
@@ -374,18 +400,23 @@ class Simulation:
                 raise
         _write_json(self.out / "summary.json", summary)
         if cfg.output.plot:
+            before = set(os.listdir(self.out))
+            signals.deferred = False  # the results are written: a signal now only cuts the plot short
             try:
+                signals.raise_if_received()
                 rows = {k: np.asarray(v) for k, v in diag.rows.items()}
-                before = set(os.listdir(self.out))
-                try:
-                    p = self.case.plot(self.out, rows, summary["metrics"])
-                finally:
-                    folder.record_new(before)
+                p = self.case.plot(self.out, rows, summary["metrics"])
                 summary["plot"] = p.name if p else None
+            except KeyboardInterrupt as exc:
+                signals.deferred = True
+                summary["plot_error"] = f"not drawn: {exc} received while plotting"
             except Exception as exc:
+                signals.deferred = True
                 summary["plot_error"] = f"{type(exc).__name__}: {exc}"
                 if os.environ.get("SPHWARP_DEBUG"):
                     raise
+            signals.deferred = True
+            folder.record_new(before)
             _write_json(self.out / "summary.json", summary)
         return summary
 

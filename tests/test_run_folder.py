@@ -6,6 +6,7 @@ child process that says when it holds it, and is killed before the check."""
 
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -260,3 +261,74 @@ def test_a_second_calibration_into_a_folder_in_use_is_refused(tmp_path):
     finally:
         holder.release()
     assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------------------------------
+# stopping: SIGTERM as Ctrl-C, signals wait while the results are written, a crash reads as crashed
+
+
+def _signal_at_call(monkeypatch, signum, call):
+    """Send `signum` to this process from inside the `call`-th chunk of steps (deterministic)."""
+    from sphwarp.solver import Solver
+
+    advance, calls = Solver.advance, []
+
+    def advance_then_signal(self, n):
+        advance(self, n)
+        calls.append(n)
+        if len(calls) == call:
+            os.kill(os.getpid(), signum)
+
+    monkeypatch.setattr(Solver, "advance", advance_then_signal)
+    return calls
+
+
+def test_sigterm_stops_at_a_step_end_like_ctrl_c_and_the_run_resumes(tmp_path, monkeypatch):
+    from sphwarp.io.checkpoint import read_checkpoint
+
+    cfg = base_tank(tmax=0.04)
+    run_case(cfg, tmp_path / "straight", device="cpu")
+    calls = _signal_at_call(monkeypatch, signal.SIGTERM, 3)
+    s = run_case(cfg, tmp_path / "cut", device="cpu")
+    monkeypatch.undo()
+    assert s["status"] == "interrupted" and s["stopped_by_signal"] == "SIGTERM" and "SIGTERM" in s["reason"]
+    assert read_checkpoint(tmp_path / "cut")["solver"]["steps"] == s["steps"] == sum(calls)
+    assert "--resume" in s["next_step"] and not (tmp_path / "cut" / LOCK_FILE).exists()
+    assert run_case(cfg, tmp_path / "cut", device="cpu", resume=True)["status"] == "completed"
+    a, b = (read_checkpoint(tmp_path / k)["solver"] for k in ("straight", "cut"))
+    assert a["steps"] == b["steps"] and all(np.array_equal(a["arrays"][k], b["arrays"][k]) for k in a["arrays"])
+
+
+def test_cli_exits_143_on_sigterm(tmp_path, case, capsys, monkeypatch):
+    _signal_at_call(monkeypatch, signal.SIGTERM, 2)
+    code, text = _cli(capsys, "run", case, "--out", tmp_path / "out", "--quiet", "--device", "cpu")
+    assert code == 143 and "interrupted" in text and "next step:" in text and "no plot" not in text
+
+
+def test_a_signal_while_the_results_are_written_waits(tmp_path, monkeypatch):
+    """Ctrl-C arriving while the final checkpoint is written neither cuts it nor loses the summary."""
+    import sphwarp.run as run_module
+
+    write = run_module.write_checkpoint
+
+    def write_then_signal(folder, payload):
+        os.kill(os.getpid(), signal.SIGINT)
+        return write(folder, payload)
+
+    monkeypatch.setattr(run_module, "write_checkpoint", write_then_signal)
+    s = run_case(TINY, tmp_path, device="cpu")
+    assert s["status"] == "completed" and "not drawn: SIGINT received" in s["plot_error"]
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "completed"
+
+
+def test_status_command(tmp_path, case, capsys):
+    out = tmp_path / "out"
+    assert run_case(TINY, out, device="cpu")["status"] == "completed"
+    code, text = _cli(capsys, "status", out)
+    assert code == 0 and re.match(rf"{re.escape(str(out))}: completed, t = 0\.02\d* of 0\.02 s, \d+ steps$", text.strip())
+    summary = json.loads((out / "summary.json").read_text())
+    (out / "summary.json").write_text(json.dumps({**summary, "status": "running"}))  # as a kill -9 leaves it
+    code, text = _cli(capsys, "status", out)
+    assert code == 0 and f"{out}: crashed" in text and "--resume`" in text and "checkpoint at t = 0.02" in text
+    code, text = _cli(capsys, "status", tmp_path)
+    assert code == 2 and "holds no sphwarp run" in _error_line(text)
