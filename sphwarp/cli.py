@@ -243,7 +243,8 @@ def _status(folder: Path) -> int:
         summary = {}
     line = f"{folder}: {status}"
     if summary.get("status") not in (None, "running"):
-        line += f", t = {summary.get('sim_time', 0):.4g} of {summary.get('tmax', 0):g} s, {summary.get('steps', 0)} steps"
+        line += (f", t = {summary.get('sim_time', 0):.4g} of {summary.get('tmax', 0):g} s, "
+                 f"{summary.get('steps', 0)} steps")
         if summary.get("reason"):
             line += f" ({summary['reason']})"
     print(line)

@@ -325,7 +325,8 @@ def test_status_command(tmp_path, case, capsys):
     out = tmp_path / "out"
     assert run_case(TINY, out, device="cpu")["status"] == "completed"
     code, text = _cli(capsys, "status", out)
-    assert code == 0 and re.match(rf"{re.escape(str(out))}: completed, t = 0\.02\d* of 0\.02 s, \d+ steps$", text.strip())
+    done = rf"{re.escape(str(out))}: completed, t = 0\.02\d* of 0\.02 s, \d+ steps$"
+    assert code == 0 and re.match(done, text.strip())
     summary = json.loads((out / "summary.json").read_text())
     (out / "summary.json").write_text(json.dumps({**summary, "status": "running"}))  # as a kill -9 leaves it
     code, text = _cli(capsys, "status", out)
