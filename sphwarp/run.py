@@ -7,7 +7,6 @@ stability monitor stay responsive without a synchronisation per step.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
@@ -16,6 +15,7 @@ import signal
 import subprocess
 import threading
 import time
+import warnings
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -29,7 +29,8 @@ from .config.loader import load_config
 from .config.schema import Config
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
-from .io.checkpoint import check_resumable, read_checkpoint, write_checkpoint
+from .io.checkpoint import CheckpointError, check_resumable, checkpoint_digest, read_checkpoint, write_checkpoint
+from .io.run_folder import RunFolder, RunFolderWarning, clear_run_folder  # noqa: F401 (clear_run_folder: API)
 from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple
 from .solver import Solver
 
@@ -60,20 +61,6 @@ def resolve_device(device: str | None):
                      "e.g. --device cpu (device='cpu' in Python)")
 
 
-RUN_FILES = ("summary.json", "config.resolved.yaml", "run.h5", CHECKPOINT_FILE, "particles.pvd", "particles_*.vtp",
-             "*.png")
-
-
-def clear_run_folder(out: str | Path) -> list[Path]:
-    """Delete the files a run writes (:data:`RUN_FILES`) from `out`, so that no frame of an earlier run
-    stays beside the new one; other files are left alone. Returns the deleted paths."""
-    out = Path(out)
-    gone = sorted({f for pattern in RUN_FILES for f in out.glob(pattern) if f.is_file()})
-    for f in gone:
-        f.unlink()
-    return gone
-
-
 def next_step(status: str, reason: str, causes: Mapping[str, int] | None = None) -> str:
     """What to try after a run that did not complete (empty when it did): the keys or options to change."""
     causes = causes or {}
@@ -84,7 +71,7 @@ def next_step(status: str, reason: str, causes: Mapping[str, int] | None = None)
                 "the traceback, and report it with summary.json")
     if status == "interrupted":
         resume = ("go on from where it stopped with `python -m sphwarp run CONFIG --out RUN_FOLDER --resume` (the "
-                  "folder's checkpoint.pkl; run_case(..., resume=True) in Python)")
+                  "folder's checkpoint.npz; run_case(..., resume=True) in Python)")
         if reason.startswith("wall-time limit"):
             return (resume + ", raising stability.wall_time_limit (or removing it); or make the run cheaper (a "
                     "coarser dp, a shorter tmax); `python -m sphwarp validate CONFIG` estimates the cost")
@@ -139,24 +126,44 @@ def _json_default(v):
     raise TypeError(type(v).__name__)
 
 
-@contextlib.contextmanager
-def _deferred_interrupt():
-    """Ctrl-C during the steps sets a flag instead of raising, so the run stops at the end of a chunk of
-    whole steps (a state a checkpoint can hold), never between two kernels of a step. Only in the main
-    thread (a signal handler cannot be set elsewhere; there the interrupt is not deferred)."""
-    flag = {"set": False}
-    if threading.current_thread() is not threading.main_thread():
-        yield flag
-        return
+STOP_SIGNALS = {signal.SIGINT: "stopped by the user (Ctrl-C)",
+                signal.SIGTERM: "stopped by SIGTERM (a kill, or the batch system ending the job)"}
 
-    def handler(signum, frame):
-        flag["set"] = True
 
-    old = signal.signal(signal.SIGINT, handler)
-    try:
-        yield flag
-    finally:
-        signal.signal(signal.SIGINT, old)
+class Stopped(KeyboardInterrupt):
+    """SIGINT or SIGTERM received during a run (`signum`); a KeyboardInterrupt, as Ctrl-C always was."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class _StopSignals:
+    """SIGINT and SIGTERM during a run, handled alike: between chunks of steps they raise :class:`Stopped`;
+    while `deferred` (inside a chunk, so that the run stops at a whole step a checkpoint can hold, and
+    while the final checkpoint and summary are written) they are only recorded in `received`. Only in the
+    main thread (a signal handler cannot be set elsewhere; there signals keep their default action)."""
+
+    def __init__(self):
+        self.deferred, self.received, self._old = False, None, {}
+
+    def _handler(self, signum, frame):
+        self.received = self.received or signum
+        if not self.deferred:
+            raise Stopped(signum)
+
+    def raise_if_received(self) -> None:
+        if self.received is not None:
+            raise Stopped(self.received)
+
+    def __enter__(self) -> _StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            self._old = {s: signal.signal(s, self._handler) for s in STOP_SIGNALS}
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        for s, old in self._old.items():
+            signal.signal(s, old)
 
 
 class Simulation:
@@ -166,11 +173,19 @@ class Simulation:
     written at `output.checkpoint_interval` and when a run completes or is interrupted): the same
     physics, a later tmax or other output allowed; `run.h5`, the frames and the metrics continue as if the
     run had never stopped. A checkpoint that does not fit the config raises a `CheckpointError`
-    before anything in the folder changes."""
+    before anything in the folder changes.
 
-    def __init__(self, cfg: Config, out_dir: str | Path, device=None, quiet: bool = True, resume: bool = False):
+    The run owns its folder while it runs (`sphwarp.io.run_folder`): a second writer is refused with a
+    `FolderLocked` naming the first; a folder that holds files but no run, or that no run should fill,
+    raises a `RunFolderError`. A run already in the folder is replaced (only the files its manifest
+    lists are deleted) unless `overwrite=False`, which refuses it."""
+
+    def __init__(self, cfg: Config, out_dir: str | Path, device=None, quiet: bool = True, resume: bool = False,
+                 overwrite: bool = True):
         self.cfg = cfg
         self.out = Path(out_dir)
+        self.folder = RunFolder(self.out, "resume" if resume else "overwrite" if overwrite else "new")
+        self.folder.check()  # the refusals that need no work first
         self.checkpoint = None
         if resume:  # before any work: a checkpoint that does not fit is refused with the folder untouched
             self.checkpoint = read_checkpoint(self.out)
@@ -184,9 +199,24 @@ class Simulation:
 
     # ------------------------------------------------------------------------------------------
     def run(self) -> dict:
-        cfg, d, sc = self.cfg, self.derived, self.scene
+        """Run into the folder, holding its lock throughout; returns the summary (also in summary.json).
+        SIGINT (Ctrl-C) and SIGTERM end the run as interrupted at the end of a chunk of whole steps, with
+        its checkpoint and summary written (`stopped_by_signal` in the summary)."""
+        with _StopSignals() as signals:
+            for message in self.folder.open():  # the lock, then the checks again under it
+                warnings.warn(message, RunFolderWarning, stacklevel=2)
+            try:
+                if self.checkpoint is not None and checkpoint_digest(self.out) != self.checkpoint["sha256"]:
+                    raise CheckpointError(f"{self.out / CHECKPOINT_FILE}: changed since it was read (another run "
+                                          "wrote it meanwhile); start the resume again")
+                return self._run(signals)
+            finally:
+                self.folder.close()
+
+    def _run(self, signals: _StopSignals) -> dict:
+        cfg, d, sc, folder = self.cfg, self.derived, self.scene, self.folder
         ck = self.checkpoint
-        self.out.mkdir(parents=True, exist_ok=True)
+        folder.record("config.resolved.yaml", "summary.json")
         (self.out / "config.resolved.yaml").write_text(yaml.safe_dump(cfg.model_dump(), sort_keys=False))
         summary: dict[str, Any] = {
             "status": "running", "reason": "", "name": cfg.name, "case": cfg.case,
@@ -203,6 +233,7 @@ class Simulation:
         if cfg.output.hdf5:
             from .io import RunFile
 
+            folder.record("run.h5")
             h5 = RunFile(self.out / "run.h5", attrs={"name": cfg.name, "config": cfg.model_dump(),
                                                     "warp_version": wp.__version__, "device": str(self.device),
                                                     "git_revision": summary["git_revision"] or ""},
@@ -210,7 +241,8 @@ class Simulation:
         if cfg.output.vtk and cfg.output.frame_interval > 0:
             from .io import ParticleSeries
 
-            series = ParticleSeries(self.out, frames=ck["frames"] if ck is not None else ())
+            series = ParticleSeries(self.out, frames=ck["frames"] if ck is not None else (),
+                                    on_file=lambda path: folder.record(path.name))
         wall0 = time.perf_counter()
         # where the wall time went: building (scene on the device, kernels compiled), the steps themselves
         # (enqueued and waited for at each chunk's clock read) and the observers (gauges, diagnostics, frames)
@@ -225,6 +257,7 @@ class Simulation:
         def write_ckpt(t_now: float) -> None:
             """Write the restart checkpoint of the state now (a step end) and of everything observed so far."""
             wall_now = time.perf_counter() - wall0
+            folder.record(CHECKPOINT_FILE)
             write_checkpoint(self.out, {
                 "config": cfg.model_dump(), "git_revision": summary["git_revision"],
                 "resumed_from": summary.get("resumed_from", []),
@@ -299,10 +332,10 @@ class Simulation:
                 target = min([o.next_time for o in observers] + [cfg.tmax])
                 n = max(1, min(chunk, int(math.ceil((target - t) / max(dt, 1e-12)))))
                 wall_last = time.perf_counter()
-                with _deferred_interrupt() as interrupt:
-                    solver.advance(n)
-                if interrupt["set"]:
-                    raise KeyboardInterrupt
+                signals.deferred = True
+                solver.advance(n)
+                signals.deferred = False
+                signals.raise_if_received()
                 t_prev = t
                 t, steps, dt = solver.clock()
                 split["stepping"] += time.perf_counter() - wall_last
@@ -311,20 +344,33 @@ class Simulation:
                 if progress is not None:
                     progress.update(min(t, cfg.tmax) - min(t_prev, cfg.tmax))
                     progress.set_postfix_str(f"{rate:.0f} steps/s, step {steps}")
-        except KeyboardInterrupt:
-            status, reason = "interrupted", "stopped by the user (Ctrl-C)"
+        except KeyboardInterrupt as exc:
+            signum = exc.signum if isinstance(exc, Stopped) else signal.SIGINT
+            status, reason = "interrupted", STOP_SIGNALS[signum]
+            summary["stopped_by_signal"] = signal.Signals(signum).name
+            signals.received = None  # handled: only a signal from now on cuts the ending short
         except Exception as exc:  # the run folder must still say what happened
             status, reason = "failed", f"{type(exc).__name__}: {exc}"
             if os.environ.get("SPHWARP_DEBUG"):
                 raise
         finally:
+            signals.deferred = True  # from here on a signal waits: the checkpoint and summary get written
             if progress is not None:
                 progress.close()
         wall = time.perf_counter() - wall0
-        # Final state: the observers that record it fire once more if their last event was earlier.
+        # Final state: the observers that record it fire once more if their last event was earlier. The
+        # checkpoint is written before that, so that it holds what a run that never stopped has at t (the
+        # final rows and frame are this segment's ending, cut again on resume).
         if self.solver is not None:
             try:
                 t, steps, dt = self.solver.clock()
+                if status in ("completed", "interrupted") and cfg.output.checkpoint:
+                    try:  # a completed run can be extended (a larger tmax), an interrupted one finished
+                        write_ckpt(t)
+                    except Exception as exc:  # e.g. no space left: the run's results still count
+                        summary["checkpoint_error"] = f"{type(exc).__name__}: {exc}"
+                        if os.environ.get("SPHWARP_DEBUG"):
+                            raise
                 view = View(self.solver)
                 for o in observers:
                     if o.fire_at_end and o.last_time < t:
@@ -335,14 +381,8 @@ class Simulation:
                                exclusion_causes=self.solver.exclusion_causes())
             except Exception as exc:  # pragma: no cover - device lost
                 reason = reason or f"could not read the final state: {exc}"
-            else:
-                if status in ("completed", "interrupted") and cfg.output.checkpoint:
-                    try:  # a completed run can be extended (a larger tmax), an interrupted one finished
-                        write_ckpt(t)
-                    except Exception as exc:  # e.g. no space left: the run's results still count
-                        summary["checkpoint_error"] = f"{type(exc).__name__}: {exc}"
-                        if os.environ.get("SPHWARP_DEBUG"):
-                            raise
+                if os.environ.get("SPHWARP_DEBUG"):
+                    raise
         if h5 is not None:
             h5.close()
         split["other"] = max(wall - sum(split.values()), 0.0)
@@ -360,14 +400,23 @@ class Simulation:
                 raise
         _write_json(self.out / "summary.json", summary)
         if cfg.output.plot:
+            before = set(os.listdir(self.out))
+            signals.deferred = False  # the results are written: a signal now only cuts the plot short
             try:
+                signals.raise_if_received()
                 rows = {k: np.asarray(v) for k, v in diag.rows.items()}
                 p = self.case.plot(self.out, rows, summary["metrics"])
                 summary["plot"] = p.name if p else None
+            except KeyboardInterrupt as exc:
+                signals.deferred = True
+                summary["plot_error"] = f"not drawn: {exc} received while plotting"
             except Exception as exc:
+                signals.deferred = True
                 summary["plot_error"] = f"{type(exc).__name__}: {exc}"
                 if os.environ.get("SPHWARP_DEBUG"):
                     raise
+            signals.deferred = True
+            folder.record_new(before)
             _write_json(self.out / "summary.json", summary)
         return summary
 
@@ -386,15 +435,18 @@ class Simulation:
 
 
 def run_case(config: str | Path | Mapping | Config, out_dir: str | Path, overrides: Mapping[str, Any] | None = None,
-             device: str | None = None, quiet: bool = True, resume: bool = False) -> dict:
+             device: str | None = None, quiet: bool = True, resume: bool = False, overwrite: bool = True) -> dict:
     """Run a case (YAML path, dict or Config) into `out_dir`; returns the summary dict (also in summary.json).
 
     Config errors raise :class:`sphwarp.config.loader.ConfigError` and an unavailable device a
     ``ValueError``, each naming what to change; everything after validation ends in a summary whose
     `status` says how the run ended, `reason` why and `next_step` what to change (empty if completed).
-    Unlike ``python -m sphwarp run``, it writes into a folder holding a run without asking. `resume=True`
-    goes on from the folder's checkpoint (see :class:`Simulation`); a checkpoint that does not fit the
-    config raises :class:`sphwarp.io.checkpoint.CheckpointError` naming the keys."""
+    Unlike ``python -m sphwarp run``, it replaces a run already in the folder without asking (the files
+    of that run only; `overwrite=False` refuses it). `resume=True` goes on from the folder's checkpoint
+    (see :class:`Simulation`); a checkpoint that does not fit the config raises
+    :class:`sphwarp.io.checkpoint.CheckpointError` naming the keys, a folder in use by another run
+    :class:`sphwarp.io.lock.FolderLocked`, a folder that cannot hold a run
+    :class:`sphwarp.io.run_folder.RunFolderError`."""
     cfg = config if isinstance(config, Config) and not overrides else load_config(
         config.model_dump() if isinstance(config, Config) else config, overrides)
-    return Simulation(cfg, out_dir, device=device, quiet=quiet, resume=resume).run()
+    return Simulation(cfg, out_dir, device=device, quiet=quiet, resume=resume, overwrite=overwrite).run()
