@@ -67,3 +67,15 @@ def base_tank(**over):
     }
     cfg.update(over)
     return cfg
+
+
+def assign_state(solver, x, v, rho, code):
+    """Overwrite a solver's particle state (scene order, host arrays): positions (float64 and their float32
+    copy), velocity, density and type code."""
+    import numpy as np
+    import warp as wp
+
+    s = solver.state
+    for arr, val in ((s.x, x), (s.xf, np.asarray(x, dtype=np.float32)), (s.v, v), (s.rho, rho),
+                     (s.code, np.asarray(code, dtype=np.int32))):
+        arr.assign(wp.array(val, dtype=arr.dtype, device=arr.device))

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from conftest import base_tank
+from conftest import assign_state, base_tank
 from sphwarp.api import build_scene, derive, load_config
 from sphwarp.core.codes import CODE_EXCLUDED, CODE_FLUID
 from sphwarp.physics.formulation import DUALSPHYSICS_TERMS, Formulation
@@ -108,12 +108,7 @@ def _perturbed(cfg_dict, device, seed):
     rho = (1000.0 + rng.normal(0.0, 5.0, size=n)).astype(np.float32)
     code = sc.types.astype(np.int32).copy()
     code[3::23] = CODE_EXCLUDED
-    s = solver.state
-    s.x.assign(wp.array(x, dtype=s.x.dtype, device=s.x.device))
-    s.xf.assign(wp.array(x.astype(np.float32), dtype=s.xf.dtype, device=s.xf.device))
-    s.v.assign(wp.array(v, dtype=s.v.dtype, device=s.v.device))
-    s.rho.assign(wp.array(rho, dtype=s.rho.dtype, device=s.rho.device))
-    s.code.assign(wp.array(code, dtype=wp.int32, device=s.code.device))
+    assign_state(solver, x, v, rho, code)
     xs = x.astype(np.float32).astype(np.float64)
     return cfg, d, solver, xs, v.astype(np.float64), rho.astype(np.float64), code
 
@@ -210,8 +205,7 @@ def test_dualsphysics_exclusion_in_the_predictor_and_by_displacement(device):
         code = np.full(n, CODE_EXCLUDED, dtype=np.int32)
         code[[fast, dense]] = CODE_FLUID
         s = solver.state
-        for arr, val in ((s.x, x), (s.xf, x.astype(np.float32)), (s.v, v), (s.rho, rho), (s.code, code)):
-            arr.assign(wp.array(val, dtype=arr.dtype, device=arr.device))
+        assign_state(solver, x, v, rho, code)
         if formulation == "dualsphysics":  # the predictor alone: the dense particle is excluded there
             m, q = solver.model, solver.sorted
             solver._sort(s.xf, s.code, s, q)
@@ -223,8 +217,7 @@ def test_dualsphysics_exclusion_in_the_predictor_and_by_displacement(device):
             pid, qcode = q.pid.numpy(), q.code.numpy()
             assert qcode[pid == dense][0] == CODE_EXCLUDED and qcode[pid == fast][0] == CODE_FLUID
             solver.counters.zero_()
-            for arr, val in ((s.x, x), (s.xf, x.astype(np.float32)), (s.v, v), (s.rho, rho), (s.code, code)):
-                arr.assign(wp.array(val, dtype=arr.dtype, device=arr.device))
+            assign_state(solver, x, v, rho, code)
         solver.step()
         causes = solver.exclusion_causes()
         snap = solver.snapshot()

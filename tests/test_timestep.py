@@ -11,9 +11,8 @@ import math
 
 import numpy as np
 import pytest
-import warp as wp
 
-from conftest import base_tank
+from conftest import assign_state, base_tank
 from sphwarp.api import build_scene, derive, load_config
 from sphwarp.core.codes import CODE_EXCLUDED, CODE_FLUID
 from sphwarp.solver import Solver
@@ -40,12 +39,7 @@ def _two_particles(device, r=0.02, speed=10.0, rho=1002.0, **physics):
     code[[ia, ib]] = CODE_FLUID
     dens = np.full(n, RHO0)
     dens[[ia, ib]] = rho
-    s = solver.state
-    s.x.assign(wp.array(x, dtype=s.x.dtype, device=s.x.device))
-    s.xf.assign(wp.array(x.astype(np.float32), dtype=s.xf.dtype, device=s.xf.device))
-    s.v.assign(wp.array(v, dtype=s.v.dtype, device=s.v.device))
-    s.rho.assign(wp.array(dens, dtype=s.rho.dtype, device=s.rho.device))
-    s.code.assign(wp.array(code, dtype=wp.int32, device=s.code.device))
+    assign_state(solver, x, v, dens, code)
     return cfg, d, solver
 
 
