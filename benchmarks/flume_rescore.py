@@ -19,7 +19,7 @@ each RMS-normalised with the piston's phase (what every stored result reports) a
 (normalised by H, piston phase: sphwarp.cases.flume.PAPER_CONVENTION), beside the wavenumber each theory predicts;
 --json keeps every convention (`by_convention`).
 
-With --stored it converts the stored results (benchmarks/RESULTS.md; their run folders are not kept) to the
+With --stored it converts the stored results (docs/results.md; their run folders are not kept) to the
 paper's convention: at the piston's phase the error sum is the same under every normaliser, so
 F_height = F_rms * RMS(eta)/H with RMS(eta) the theory's over the same window and samples. That ratio depends only
 on the wave, the window and the sampling grid, not on the run: it is the height-normalised score of still water
@@ -48,21 +48,22 @@ PAPER = "/".join(PAPER_CONVENTION)
 PAPER_TABLE2 = {"Best, Phase 1": (0.211, 0.127), "Pareto (Kriging), Phase 2": (0.184, 0.0951),
                 "Pareto (SPH), Phase 2": (0.191, 0.107)}
 
-#: Stored results (benchmarks/RESULTS.md), RMS-normalised with the piston's phase: label, config, overrides,
+#: Stored results (docs/results.md), RMS-normalised with the piston's phase: label, config, overrides,
 #: (F_S, F_T) against Eq. 1, (F_S, F_T) against Stokes 3, where they were measured.
 STORED = [
     ("quick flume (H/dp 3.2)", "configs/flume/quick.yaml", {}, (0.175, 0.156), (0.132, 0.123),
-     "2-core CPU, commit 69dd08f, `python -m sphwarp run configs/flume/quick.yaml` (RESULTS.md, CPU-sized flume)"),
+     "2-core CPU, commit 69dd08f, `python -m sphwarp run configs/flume/quick.yaml` (docs/results.md, CPU-sized flume)"),
     *[(f"paper flume H/dp {hdp:g}", "configs/flume/stokes2_paper.yaml", {"dp": 0.1 / hdp, "physics.kernel": "wendland"},
-       eq1, s3, "NVIDIA H100 80GB HBM3, commit 4087246, `HDP=\"4 6 8 10.204\" CONV_SET=\"--set physics.kernel=wendland\" "
-       "bash benchmarks/gpu_flume.sh` + flume_rescore.py (results_flume_convergence_wendland_h100_s4.json)")
+       eq1, s3, "NVIDIA H100 80GB HBM3, commit 4087246, `python benchmarks/flume_convergence.py --device cuda:0 --hdp 4 6 8 "
+       "10.204 --set physics.kernel=wendland` + flume_rescore.py "
+       "(docs/results/flume_paper_convergence_wendland_h100_2026-12-13.json)")
       for hdp, eq1, s3 in ((4, (0.408, 0.319), (0.168, 0.129)), (6, (0.458, 0.335), (0.137, 0.109)),
                            (8, (0.452, 0.313), (0.115, 0.086)))],
     ("paper flume H/dp 10.2 (paper's)", "configs/flume/stokes2_paper.yaml",
      {"dp": 0.1 / 10.204, "physics.kernel": "wendland"}, (0.455, 0.317), (0.105, 0.084),
-     "NVIDIA H100 80GB HBM3, 6fc4118-era tree (still-water fix, one-build step), `HDP=\"10.204\" "
-     "CONV_SET=\"--set physics.kernel=wendland\" bash benchmarks/gpu_flume.sh` + flume_rescore.py "
-     "(results_gpu_h100_s5.json)"),
+     "NVIDIA H100 80GB HBM3, 6fc4118-era tree (still-water fix, one-build step), `python "
+     "benchmarks/flume_convergence.py --device cuda:0 --hdp 10.204 --set physics.kernel=wendland` + flume_rescore.py "
+     "(docs/results/flume_paper_h100_2026-12-14.json)"),
 ]
 
 
@@ -122,7 +123,7 @@ def _pair(values, fmt=".3f"):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="*", type=Path)
-    ap.add_argument("--stored", action="store_true", help="the stored results of RESULTS.md in the paper's convention")
+    ap.add_argument("--stored", action="store_true", help="the stored results of docs/results.md in the paper's convention")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     if args.stored == bool(args.runs):

@@ -1,4 +1,4 @@
-"""Work counts behind benchmarks/ROOFLINE.md: candidates, pairs and SIMT divergence of the interaction loop.
+"""Work counts behind docs/roofline.md: candidates, pairs and SIMT divergence of the interaction loop.
 
     python benchmarks/roofline_counts.py [--dp 0.02 0.0098 0.004] [--json OUT]
 
@@ -9,7 +9,7 @@ in lock-step. Counts per particle: candidates (slots read), pairs inside 2h that
 (fluid a with any b, boundary a with fluid b), and the warp iterations in which at least one lane
 takes the pair path: with divergent lanes a warp pays the pair path whenever any lane needs it.
 Then the compute floor of one interaction stage from instruction costs per candidate and per pair
-(SASS counts in ROOFLINE.md), at 4 warp-instructions per clock per SM.
+(SASS counts in docs/roofline.md), at 4 warp-instructions per clock per SM.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ OFF = {"output.vtk": False, "output.hdf5": False, "output.plot": False, "output.
 # H100 SXM: 132 SMs x 4 schedulers x 1 warp-instruction per clock at 1.98 GHz boost.
 WARP_ISSUE_PER_S = 132 * 4 * 1.98e9
 # SASS instructions (Warp 1.19, sm_90) per candidate and per fluid pair: as written now, and a lean kernel
-# (EOS per particle, reciprocals instead of IEEE divisions, 32-bit indexing); see ROOFLINE.md.
+# (EOS per particle, reciprocals instead of IEEE divisions, 32-bit indexing); see docs/roofline.md.
 COSTS = {"as_written": (42, 230), "lean": (14, 50)}
 
 
