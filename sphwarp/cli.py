@@ -269,9 +269,9 @@ def _info() -> int:
     import warp as wp
 
     from . import __version__
+    from .core.params import init_warp
 
-    wp.config.log_level = wp.LOG_WARNING
-    wp.init()
+    init_warp()
     print(f"sphwarp {__version__}, warp {wp.__version__}, numpy {np.__version__}, python {platform.python_version()}")
     print("devices:")
     for d in wp.get_devices():

@@ -132,3 +132,51 @@ class Frames(Observer):
         })
         self.last_time = t
         self.next_time = next_multiple(t, self.interval)
+
+
+class PlainProgress:
+    """Progress as a plain line every `interval` seconds of wall time, for logs and batch jobs (no terminal).
+
+    The subset of ``tqdm`` the run loop uses: ``update(dt_simulated)``, ``set_postfix_str(text)``, ``close()``."""
+
+    def __init__(self, total: float, stream, interval: float = 30.0):
+        import time
+
+        self.total, self.stream, self.interval = total, stream, interval
+        self.n, self.postfix = 0.0, ""
+        self._clock = time.perf_counter
+        self._start = self._last = self._clock()
+
+    def update(self, n: float) -> None:
+        self.n += n
+        now = self._clock()
+        if now - self._last >= self.interval:
+            self._last = now
+            elapsed = now - self._start
+            left = elapsed * (self.total - self.n) / self.n if self.n > 0 else math.inf
+            line = (f"t = {self.n:.3f} / {self.total:.3f} s ({100 * self.n / self.total:.0f} %), "
+                    f"{elapsed:.0f} s elapsed, ~{left:.0f} s left" + (f", {self.postfix}" if self.postfix else ""))
+            print(line, file=self.stream, flush=True)
+
+    def set_postfix_str(self, text: str) -> None:
+        self.postfix = text
+
+    def close(self) -> None:
+        pass
+
+
+def progress_display(total: float, stream=None):
+    """A progress bar (tqdm) when `stream` (default sys.stdout) is a terminal, else :class:`PlainProgress`."""
+    import sys
+
+    stream = sys.stdout if stream is None else stream
+    try:
+        terminal = stream.isatty()
+    except (AttributeError, ValueError):
+        terminal = False
+    if not terminal:
+        return PlainProgress(total, stream)
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="s", mininterval=1.0, file=stream,
+                bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]")

@@ -27,11 +27,12 @@ from .cases import make_case
 from .config.derived import derive, estimate_cost, physics_warnings
 from .config.loader import load_config
 from .config.schema import Config
+from .core.params import init_warp
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
 from .io.checkpoint import CheckpointError, check_resumable, checkpoint_digest, read_checkpoint, write_checkpoint
 from .io.run_folder import RunFolder, RunFolderWarning, clear_run_folder  # noqa: F401 (clear_run_folder: API)
-from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple
+from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple, progress_display
 from .solver import Solver
 
 H5_FLUSH_WALL_S = 10.0  # flush buffered HDF5 rows at least this often [s of wall time]
@@ -39,7 +40,7 @@ H5_FLUSH_WALL_S = 10.0  # flush buffered HDF5 rows at least this often [s of wal
 
 def resolve_device(device: str | None):
     """A Warp device from a user string: None -> CUDA when available, else CPU; a clear error if unavailable."""
-    wp.init()
+    init_warp()
     if device is None:
         return wp.get_device("cuda:0" if wp.get_cuda_device_count() > 0 else "cpu")
     if device == "cpu":
@@ -288,10 +289,7 @@ class Simulation:
                 ckpt.next_time = next_multiple(t_now, ckpt.interval) if ck is not None else ckpt.interval
                 observers.append(ckpt)
             if cfg.output.progress and not self.quiet:
-                from tqdm import tqdm
-
-                progress = tqdm(total=cfg.tmax, unit="s", mininterval=1.0, bar_format=
-                                "{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]")
+                progress = progress_display(cfg.tmax)  # a bar on a terminal, else a plain line every 30 s
             t, steps, dt = solver.clock()  # 0, 0, CFL h / c0 unless resumed
             chunk = 1
             last_flush = time.perf_counter()

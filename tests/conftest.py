@@ -16,8 +16,9 @@ def _cuda_available() -> bool:
     try:
         import warp as wp
 
-        wp.config.log_level = wp.LOG_WARNING
-        wp.init()
+        from sphwarp.core.params import init_warp
+
+        init_warp()
         return wp.get_cuda_device_count() > 0
     except Exception:
         return False

@@ -10,6 +10,46 @@ import warp as wp
 if not os.environ.get("SPHWARP_WARP_VERBOSE"):
     wp.config.log_level = wp.LOG_WARNING
 
+#: The line Warp's native library writes to stderr at initialisation on a machine without an NVIDIA driver.
+_NO_DRIVER_LINE = b"Warp CUDA warning: Could not find or load the NVIDIA CUDA driver"
+
+
+def init_warp() -> None:
+    """``wp.init()`` without the line Warp's native library prints on a machine with no NVIDIA driver.
+
+    That line says only that the machine has no GPU, which ``python -m sphwarp info`` and every run's
+    summary.json (``device``) say too. Everything else Warp writes to stderr while it initialises (a CUDA
+    driver too old, a failed entry point) is passed through unchanged, and errors are raised as before.
+    With SPHWARP_WARP_VERBOSE=1 nothing is filtered."""
+    if os.environ.get("SPHWARP_WARP_VERBOSE"):
+        wp.init()
+        return
+    import sys
+    import tempfile
+
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):  # no usable file descriptor 2: nothing to filter
+        wp.init()
+        return
+    with tempfile.TemporaryFile() as captured:
+        os.dup2(captured.fileno(), 2)
+        try:
+            wp.init()
+        finally:
+            try:
+                sys.stderr.flush()
+            except (OSError, ValueError):
+                pass
+            os.dup2(saved, 2)
+            os.close(saved)
+            captured.seek(0)
+            kept = b"".join(line for line in captured.read().splitlines(keepends=True)
+                            if not line.startswith(_NO_DRIVER_LINE))
+            if kept:
+                os.write(2, kept)
+
 
 def vec_types(dim: int):
     """(float32 vector, float64 vector) types of a dimension: 2D runs use (x, z)."""
