@@ -1,5 +1,5 @@
 """A real-SPH calibration on a Dask LocalCluster: designs per hour with 1 and N workers, and a worker
-killed mid-evaluation (issue #6's code path; on a multi-GPU machine one worker per GPU).
+killed mid-evaluation (the `--workers` code path; on a multi-GPU machine one worker per GPU).
 
     python benchmarks/dask_scaling.py [--workers 1 2] [--kill] [--out runs/dask_scaling] [--json OUT]
 

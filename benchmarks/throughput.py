@@ -5,8 +5,8 @@
     python benchmarks/throughput.py [--case tank] --sizes 50000 200000 1000000   (--sizes alone means tank)
 
 flume: `configs/flume/stokes2_paper.yaml` (piston wavemaker, 15 m flat bottom, 1:3 beach, cubic
-spline, coefh 1.8, symplectic, no density diffusion, DBC: the setup of issue 7's DualSPHysics
-reference) with dp overridden and all output off. tank: 4 m x 1 m of water at rest in a 3-layer
+spline, coefh 1.8, symplectic, no density diffusion, DBC: the setup of the DualSPHysics
+reference below) with dp overridden and all output off. tank: 4 m x 1 m of water at rest in a 3-layer
 tank, same physics (Table 3), sized by particle count.
 
 Each size is built once, warmed up (kernels compiled, CUDA graph captured: `advance(3)`), then
@@ -15,7 +15,7 @@ short probe. Per row: particles, steps/s (median of the windows and their spread
 particle interactions/s (ordered pairs inside the support 2h at the end of the run, from
 `Solver.interaction_pairs()`, times 2 interaction stages per symplectic step, as DualSPHysics's
 PIPS), mean neighbours, device bytes per particle, card and Warp version. Where dp is 0.02 or 0.01
-the ratio to DualSPHysics 5.4 on an H100 (issue 7) is printed. `--profile` adds the per-kernel
+the ratio to DualSPHysics 5.4 on an H100 (docs/results.md) is printed. `--profile` adds the per-kernel
 profile of benchmarks/profile_step.py for every size.
 """
 
@@ -40,7 +40,7 @@ from sphwarp.solver import Solver  # noqa: E402
 
 FLUME = ROOT / "configs" / "flume" / "stokes2_paper.yaml"
 OUTPUT_OFF = {"output.vtk": False, "output.hdf5": False, "output.plot": False, "output.progress": False}
-# DualSPHysics 5.4 on an H100 of the GPU machine, the same flume and settings (issue 7), keyed by dp [m].
+# DualSPHysics 5.4 on an H100, the same flume and settings (docs/results.md), keyed by dp [m].
 DUALSPHYSICS_H100 = {
     0.02: {"particles": 57_000, "steps_per_s": 1092.0, "particle_steps_per_s": 6.2e7, "interactions_per_s": 9.0e9},
     0.01: {"particles": 226_000, "steps_per_s": 715.0, "particle_steps_per_s": 1.6e8, "interactions_per_s": 2.35e10},
@@ -155,7 +155,7 @@ def measure(case: str, cfg, device, seconds: float, repeat: int, profile_steps: 
 
 
 def print_table(rows: list[dict]) -> None:
-    print("\nDualSPHysics 5.4, H100 (issue 7): dp 0.02 57 k 1092 steps/s (6.2e7 particle-steps/s, 9.0e9 "
+    print("\nDualSPHysics 5.4, H100: dp 0.02 57 k 1092 steps/s (6.2e7 particle-steps/s, 9.0e9 "
           "interactions/s); dp 0.01 226 k 715 steps/s (1.6e8, 2.35e10). Target: 1.5x steps/s.")
     print(f"\n{'card':<24} {'case':<5} {'dp':>7} {'particles':>9} {'steps':>6} {'steps/s':>8} {'spread':>6} "
           f"{'p-steps/s':>9} {'inter/s':>9} {'neigh':>5} {'B/p':>5} {'vs DSPH':>7}")
@@ -171,7 +171,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--device", default=None)
     ap.add_argument("--case", choices=["flume", "tank"], default=None,
-                    help="default: tank where --sizes is given (the issue-2 command lines), else flume")
+                    help="default: tank where --sizes is given, else flume")
     ap.add_argument("--dp", type=float, nargs="+", default=[0.02, 0.0098, 0.004], help="flume spacings [m]")
     ap.add_argument("--sizes", type=int, nargs="+", default=None, help="tank particle counts [50 k, 200 k, 1 M]")
     ap.add_argument("--kernel", choices=["cubic", "wendland"], default=None,

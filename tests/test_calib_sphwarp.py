@@ -169,7 +169,7 @@ def test_sphwarp_failures_are_failed_designs_with_the_runs_reason(tmp_path):
 
 
 def test_tiny_flume_calibration_on_real_sph_runs(tmp_path):
-    """Issue item 11: Phases 1-3 on the tiny flume (4 Sobol designs, 1 verification), CPU only.
+    """Phases 1-3 on the tiny flume (4 Sobol designs, 1 verification), CPU only.
 
     Each run takes some 5-20 s on one CPU core, the whole test about a minute."""
     pytest.importorskip("warp")

@@ -31,7 +31,7 @@ REFERENCE = "`python -m sphwarp reference`"
 
 
 # --------------------------------------------------------------------------------------------------
-# helpers
+# shared checks
 
 
 @pytest.fixture

@@ -202,7 +202,7 @@ def test_objectives_on_synthetic_signals():
 
 
 def test_flume_smoke_run(tmp_path):
-    """A 1.5 s coarse flume run: gauges and profiles land in run.h5 where the issue says, the wave
+    """A 1.5 s coarse flume run: gauges and profiles land in run.h5 where the README says, the wave
     starts at the piston (the gauge at 0.8 m moves by more than 10 % of H/2) and summary holds the wave."""
     s = run_case(ROOT / "configs" / "flume" / "quick.yaml", tmp_path, device="cpu",
                  overrides={"tmax": 1.6, "dp": 0.04, "output.frame_interval": 0.4,

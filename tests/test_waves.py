@@ -353,7 +353,7 @@ def test_validity_flags_height_over_depth():
     assert "Steepness" not in topics(messages)
 
 
-def test_warn_validity_issues_warnings():
+def test_warn_validity_emits_warnings():
     with pytest.warns(waves.WaveValidityWarning, match="Miche"):
         waves.warn_validity(0.3, PAPER_T, PAPER_D)
 

@@ -5,7 +5,7 @@
 # Cost (python -m sphwarp validate flume_reduced_gpu_base.yaml --dp X): 13.9 k particles at H/dp 3.5,
 # 65.6 k at H/dp 8; steps at rest = tmax c0 / (CFL h) = 29.6 k (H/dp 3.5) to 67.8 k (H/dp 8) with
 # the paper's optimum, up to ten times more towards CFL 0.1, coefh 0.5, coefsound 30. On an H100 a
-# step costs about 0.46 ms + 4 ns per particle (benchmarks/RESULTS.md: 1500 steps/s at 52 k
+# step costs about 0.46 ms + 4 ns per particle (the first solver, docs/roofline.md: 1502 steps/s at 52 k
 # particles, 781 at 204 k), so a design takes 10-60 s, mostly set by its step count. Designs whose
 # estimate exceeds max_steps are rejected before they run (about 30 % of the box), so they cost
 # nothing and the failure model steers the surrogate search away from them; wall_time_limit is the

@@ -1,4 +1,4 @@
-# Short, coarse wave flume for the hard-case sweep (benchmarks/hard_cases.py, issue "hard cases"):
+# Short, coarse wave flume for the hard-case sweep (benchmarks/hard_cases.py):
 # the quick flume's wave (H 0.08 m, L 2 m, d 0.4 m, T = 1.23 s) on a 2.5 m flat bottom with a 1:2 beach
 # and 2 s of simulated time. The sweep sets dp = wave.H / H_dp and the four SPH parameters of the
 # paper's Table 1 box; the values below (H/dp 3.5, the paper's optimum of Table 3) are only the base.

@@ -1,6 +1,6 @@
 # CPU-sized wave flume: the paper's wavelength (2 m) in shallower water (d = 0.4 m) on a 5 m flat
 # bottom, coarse (H/dp = 3.2); the paper's optimal coefh and alpha (Table 3) with the Wendland kernel (the
-# cubic spline pairs at coefh 1.8: benchmarks/RESULTS.md), coefsound 12 and
+# cubic spline pairs at coefh 1.8: docs/results.md), coefsound 12 and
 # CFL 0.2 (larger time steps) to fit a 2-core CPU.
 # The first gauge (G1, x = 0.8 m) sees three developed periods (after t_dev = ramp + x/c_g + 2T)
 # before the run ends; the F_T gauge at x_bar = 5/3 m is read until the beach reflection returns.

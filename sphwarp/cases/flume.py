@@ -18,7 +18,7 @@ with eta the Stokes theory (2nd order, Eq. 1, or 3rd order) of the generated wav
                          window (`fitted_phase_shift`: the first-harmonic phase difference picks the branch, then
                          s minimises the squared error of the whole wave): a constant phase lag does not count, a
                          wavelength error across the F_S window still does (the fit can only centre its drift).
-The default, rms/piston, is the measure of every result since the first runs (RESULTS.md, calibration
+The default, rms/piston, is the measure of every result since the first runs (docs/results.md, calibration
 archives); for one wave and window the rms and height normalisers differ by the constant RMS(eta)/H, so a
 calibration ranks its designs the same under both. Every run reports all six combinations against both
 orders (`metrics.by_convention`) and the paper's as F_S_paper / F_T_paper.

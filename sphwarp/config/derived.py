@@ -8,8 +8,8 @@ from dataclasses import asdict, dataclass
 from .schema import Config
 
 # Cost model of a step, used only for the wall-time estimate printed by `validate`; measured values live in
-# benchmarks/RESULTS.md. CPU (1 Warp thread of the dev machine): 1.7e5 particle-steps/s. CUDA (H100, the
-# paper's flume with gauges and Wendland, session 5, one cell build per step, without fast math): t_step =
+# docs/results.md. CPU (1 Warp thread of the dev machine): 1.7e5 particle-steps/s. CUDA (H100, the
+# paper's flume with gauges and Wendland, 2026-12-14, one cell build per step, without fast math): t_step =
 # 272 us + 2.08 ns x particles, through 348 us at 36 k and 729 us at 219 k particles (fast math, the CUDA
 # default, is ~10 % faster: the estimate errs on the long side); small scenes are launch-bound.
 THROUGHPUT_ESTIMATE = {"cpu": 1.7e5}
@@ -85,7 +85,7 @@ def physics_warnings(cfg: Config, d: Derived) -> list[str]:
 
     * Cubic spline with h / dp > 1.5: the nearest neighbours (at dp) lie inside the maximum of |dW/dr|
       (q < 2/3), where the cubic spline is unstable to pairing (Dehnen & Aly 2012; Price 2012); measured in
-      benchmarks/RESULTS.md: at coefh 1.8 (h = 2.55 dp) a still tank's median neighbour distance falls to
+      docs/results.md: at coefh 1.8 (h = 2.55 dp) a still tank's median neighbour distance falls to
       0.63 dp even with the tensile correction, and the flume's wave comes out 6 % longer than third-order
       Stokes theory predicts (Wendland C2 at the same h: within 0.4 %) and loses height twice as fast."""
     out = []

@@ -68,7 +68,7 @@ class Physics(_Strict):
         description="Monaghan (2000) artificial pressure as DualSPHysics applies it to the cubic spline "
                     "(0.01 P/rho^2 for P > 0, 0.2 |P|/rho^2 for P < 0, times (W(r)/W(h/1.5))^4); default: off in the "
                     "sphwarp formulation (it slows the cubic's pairing in a still tank but damages a progressive wave "
-                    "at coefh 1.8, benchmarks/RESULTS.md), on with the cubic spline alone in the dualsphysics one",
+                    "at coefh 1.8, docs/results.md), on with the cubic spline alone in the dualsphysics one",
     )
     formulation: Literal["sphwarp", "dualsphysics"] = Field(
         "sphwarp",
@@ -363,7 +363,8 @@ class Output(_Strict):
     vtk: bool = Field(True, description="write the ParaView series particles.pvd + .vtp frames")
     hdf5: bool = Field(True, description="write run.h5")
     plot: bool = Field(True, description="write the case plot (PNG)")
-    progress: bool = Field(True, description="progress bar on a terminal (never when quiet)")
+    progress: bool = Field(True, description="a progress bar on a terminal, else a plain line every 30 s of wall time "
+                                             "(never when quiet)")
     checkpoint: bool = Field(
         True, description="write the restart checkpoint checkpoint.npz when the run completes or is interrupted "
         "(and every checkpoint_interval): `run --resume` goes on from it, e.g. with a larger tmax"

@@ -48,7 +48,7 @@ def use_fast_math(device) -> bool:
     environment (nvcc's -use_fast_math: approximate division, sqrt and exp2/log2 powers, denormals flushed;
     NaN and inf still propagate, so the exclusion of non-finite particles is unchanged), never on the CPU
     (clang's -ffast-math assumes finite values and may drop those tests). DualSPHysics builds with fast math
-    too (USE_FAST_MATH=YES in its makefiles). benchmarks/RESULTS.md (session 5, H100): +13 % steps/s at
+    too (USE_FAST_MATH=YES in its makefiles). docs/results.md (H100, 2026-12-14): +13 % steps/s at
     219 k particles, F of the H/dp 4 flume within the run-to-run noise of F."""
     return bool(getattr(device, "is_cuda", False)) and os.environ.get("SPHWARP_FAST_MATH", "1") != "0"
 

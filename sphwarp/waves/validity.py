@@ -73,7 +73,7 @@ def check_validity(
 def warn_validity(
     H, T, d, g=GRAVITY, ursell_max=URSELL_MAX, height_depth_max=HEIGHT_DEPTH_MAX
 ):
-    """:func:`check_validity`, each message issued as a :class:`WaveValidityWarning`.
+    """:func:`check_validity`, each message emitted as a :class:`WaveValidityWarning`.
 
     Returns the messages.
     """
