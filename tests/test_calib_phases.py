@@ -109,6 +109,7 @@ def test_duplicate_designs_run_once(tmp_path):
     assert [e.objectives.tolist() for e in again] == [e.objectives.tolist() for e in first[::-1]]
 
 
+@pytest.mark.slow
 def test_phase1_approaches_the_known_pareto_set(tmp_path):
     config = parse_config({**SMALL, "phase1": {"population": 24, "generations": 12}})
     history = run_phase1(config, _designs(config, tmp_path, None))
@@ -142,6 +143,7 @@ def test_calibration_finds_the_known_optimum(tmp_path):
         calibrate(parse_config(SMALL), tmp_path)
 
 
+@pytest.mark.slow
 def test_phase3_refits_until_virtual_and_real_agree(tmp_path):
     config = parse_config(
         {
@@ -162,6 +164,7 @@ def test_phase3_refits_until_virtual_and_real_agree(tmp_path):
     assert np.all(np.abs(result.virtual / result.real - 1) <= 0.01)
 
 
+@pytest.mark.slow
 def test_failed_designs_are_recorded_and_avoided(tmp_path):
     summary = calibrate(parse_config({**SMALL, "evaluator": "calib.analytic:pareto5_failing"}), tmp_path)
     archive = read_archive(tmp_path / "archive.h5")
@@ -176,6 +179,7 @@ def test_failed_designs_are_recorded_and_avoided(tmp_path):
     assert best["cfl"] <= 0.42 and best["coefh"] >= 0.65
 
 
+@pytest.mark.slow
 def test_surrogate_search_respects_the_evaluators_rejection_test(tmp_path):
     """The unconstrained front of pareto5 runs from cfl 0.176 (a) to 0.34 (b); with the evaluator's
     `rejects` flagging cfl < 0.3, no virtual design on the front may lie there (without it, some do)."""

@@ -53,6 +53,7 @@ def test_report_draws_the_papers_figures(calibration):
     assert "Best Phase 1" in table and "Kriging (real)" in table and "H_dp" in table
 
 
+@pytest.mark.slow
 def test_cli_report_and_refusal_to_overwrite(calibration, tmp_path):
     out, _ = calibration
     report = subprocess.run(

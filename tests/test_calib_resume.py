@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
 from calib.analytic import SPACE, pareto5
@@ -37,6 +38,7 @@ def _calls(log: Path) -> list[str]:
     return [design_key(np.array([p[n] for n in SPACE.names])) for p in map(json.loads, log.read_text().splitlines())]
 
 
+@pytest.mark.slow
 def test_resume_after_kill_runs_no_finished_design_again(tmp_path):
     reference = calibrate(
         parse_config({**CONFIG, "evaluator_options": {"log": str(tmp_path / "ref.log")}}), tmp_path / "ref"

@@ -31,6 +31,7 @@ def kill_worker(params):
     os.kill(os.getpid(), signal.SIGKILL)
 
 
+@pytest.mark.slow
 def test_local_cluster_matches_serial_and_pins_gpus(tmp_path):
     spec = EvaluatorSpec("calib.analytic:pareto5", {"delay_s": 0.05}, ("F_S", "F_T", "particle_steps"))
     tasks = [(spec, SPACE.as_dict(x), str(tmp_path / str(i))) for i, x in enumerate(SPACE.sobol(8, seed=4))]
@@ -64,6 +65,7 @@ def test_a_design_that_keeps_killing_its_workers_fails(tmp_path):
     assert evaluation.reason.startswith("killed its Dask workers")
 
 
+@pytest.mark.slow
 def test_worker_killed_mid_evaluation_reruns_only_that_design(tmp_path):
     config = parse_config(
         {

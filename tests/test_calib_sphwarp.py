@@ -100,6 +100,7 @@ def test_sphwarp_evaluator_runs_the_solver_api(tmp_path):
     assert resolved["output"]["vtk"] is False and resolved["output"]["progress"] is False
 
 
+@pytest.mark.slow
 def test_sphwarp_evaluator_returns_both_orders_and_probe_errors(tmp_path):
     """Besides F_S / F_T the evaluator returns them against each Stokes order, in the paper's convention
     (F_S_paper, F_T_paper: normalised by H, piston phase) and every probe's errors, so a calibration can list
@@ -168,6 +169,7 @@ def test_sphwarp_failures_are_failed_designs_with_the_runs_reason(tmp_path):
     assert "cost_key 'energy'" in evaluate_design(unknown, {"cfl": 0.2}, str(tmp_path / "cost")).reason
 
 
+@pytest.mark.slow
 def test_tiny_flume_calibration_on_real_sph_runs(tmp_path):
     """Phases 1-3 on the tiny flume (4 Sobol designs, 1 verification), CPU only.
 

@@ -201,6 +201,7 @@ def test_objectives_on_synthetic_signals():
     assert w.x0 == pytest.approx(0.8) and w.x1 - w.x0 > case2.L  # F_S window of the quick flume exists
 
 
+@pytest.mark.slow
 def test_flume_smoke_run(tmp_path):
     """A 1.5 s coarse flume run: gauges and profiles land in run.h5 where the README says, the wave
     starts at the piston (the gauge at 0.8 m moves by more than 10 % of H/2) and summary holds the wave."""

@@ -137,6 +137,7 @@ def test_dualsphysics_rates_match_reference(dim, kernel, ddt, device):
     np.testing.assert_allclose(got["dt_terms"], terms, rtol=1e-4)
 
 
+@pytest.mark.slow
 def test_each_term_changes_the_rates_and_sphwarp_is_unchanged(device):
     """Every DualSPHysics term alone moves the rates away from the sphwarp formulation (so none is a no-op),
     and an empty term list is the sphwarp formulation bit for bit."""
@@ -188,6 +189,7 @@ def test_dualsphysics_time_step_per_stage_and_first_dt(device):
     assert stage[1] < stage[0]  # the corrector's dt decides here
 
 
+@pytest.mark.slow
 def test_dualsphysics_exclusion_in_the_predictor_and_by_displacement(device):
     """Two isolated fluid particles (every other particle excluded, so no pair forces): one with a density above
     rho_max is excluded by the predictor already (its code changes before the corrector), one that moves 0.95 of

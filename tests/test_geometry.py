@@ -71,6 +71,7 @@ def test_scene_with_beach_removes_fluid_inside_and_sets_hydrostatic_density():
     assert np.all(sc.density[sc.n_fluid:] >= 1000.0)
 
 
+@pytest.mark.slow
 def test_3d_dambreak_runs(tmp_path):
     """A tiny 3D dam break runs, stays bounded and loses no particle (smoke test of the 3D path)."""
     cfg = {"name": "db3d", "dim": 3, "dp": 0.04, "tmax": 0.1, "case": "dambreak",

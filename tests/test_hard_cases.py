@@ -47,6 +47,7 @@ def test_corners_are_the_box():
 
 
 @pytest.mark.characterisation
+@pytest.mark.slow
 def test_stable_corner_completes(tmp_path):
     """coefsound 10, alpha 0.03, coefh 2.0, CFL 0.1 (the most dissipative, best-resolved corner at
     the cheaper sound speed) runs 0.3 s to the end with no particle excluded and no dt raised to
@@ -69,6 +70,7 @@ def test_stable_corner_completes(tmp_path):
 
 
 @pytest.mark.characterisation
+@pytest.mark.slow
 def test_unstable_corner_is_diagnosed(tmp_path):
     """coefsound 30, alpha 0.001, coefh 0.5, CFL 0.5 blows up: with h = 0.71 dp the kernel barely
     reaches the nearest neighbours, the boundary stops repelling and fluid particles leave the

@@ -76,11 +76,13 @@ def test_cell_list_matches_brute_force(dim, device):
     assert np.all(got[excl] == 0)
 
 
-@pytest.mark.parametrize("dim,kernel,ddt,tensile", [(2, "cubic", "none", None), (2, "cubic", "none", True),
+@pytest.mark.parametrize("dim,kernel,ddt,tensile", [(2, "cubic", "none", None),
+                                                    pytest.param(2, "cubic", "none", True, marks=pytest.mark.slow),
                                                     (2, "wendland", "molteni2009", None),
-                                                    (2, "wendland", "none", True),
+                                                    pytest.param(2, "wendland", "none", True, marks=pytest.mark.slow),
                                                     (2, "cubic", "fourtakas2019", None), (3, "wendland", "none", None),
-                                                    (3, "cubic", "fourtakas2019", None)])
+                                                    pytest.param(3, "cubic", "fourtakas2019", None,
+                                                                 marks=pytest.mark.slow)])
 def test_interactions_match_reference(dim, kernel, ddt, tensile, device):
     """acc, drho/dt and the dt terms of the Warp kernel equal the O(n^2) NumPy reference.
 

@@ -36,6 +36,7 @@ def test_notebook_is_committed_small_and_clean(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+@pytest.mark.slow
 def test_notebook_runs(path, tmp_path, monkeypatch):
     nb = nbformat.read(path, as_version=4)
     monkeypatch.setenv("SPHWARP_NOTEBOOK_OUT", str(tmp_path))

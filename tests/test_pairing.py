@@ -44,6 +44,7 @@ def _nearest_over_dp(kernel: str, device, tensile=None) -> np.ndarray:
     return dist[:, 1] / cfg.dp
 
 
+@pytest.mark.slow
 def test_wendland_keeps_the_lattice(device):
     """Wendland C2 at h = 2.55 dp: no pair closer than 0.7 dp and the median spacing within 5 % of dp
     (hydrostatic compression shortens vertical spacings by ~1.4 % at the bottom: rho0 g d / (2 B))."""
@@ -54,6 +55,7 @@ def test_wendland_keeps_the_lattice(device):
 
 @pytest.mark.characterisation
 @pytest.mark.parametrize("tensile", [False, True])
+@pytest.mark.slow
 def test_cubic_spline_pairs_at_coefh_1_8(device, tensile):
     """The cubic spline at h = 2.55 dp pairs, with or without DualSPHysics's tensile correction (which only
     slows it): most interior particles get a neighbour closer than 0.7 dp within 0.5 s. Reproducing the known

@@ -86,6 +86,7 @@ def first_half(tmp_path_factory):
     return out, kept
 
 
+@pytest.mark.slow
 def test_extended_run_equals_the_uninterrupted_run(straight, first_half, tmp_path):
     """0.3 s + resumed to 0.6 s: final state and every series bitwise equal to the straight 0.6 s run, the
     same metrics. The profile at t_bar follows tmax (0.3 s, then 0.6 s), so the extended run holds one more
@@ -108,6 +109,7 @@ def test_extended_run_equals_the_uninterrupted_run(straight, first_half, tmp_pat
     assert s["wall_time_s"] > json.loads((first_half[0] / "summary.json").read_text())["wall_time_s"]
 
 
+@pytest.mark.slow
 def test_resume_from_an_older_checkpoint_cuts_the_later_rows(straight, first_half, tmp_path):
     """A kill after the checkpoint at 0.1 s (the file has rows to 0.3 s): resuming cuts run.h5 back to the
     checkpoint's rows and gives the straight run again, profiles included."""
@@ -118,6 +120,7 @@ def test_resume_from_an_older_checkpoint_cuts_the_later_rows(straight, first_hal
     _assert_same_run(tmp_path / "run", straight[0])
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_between_steps_and_the_run_resumes(straight, tmp_path, monkeypatch):
     """SIGINT arriving inside a chunk of steps is deferred to its end: the run ends interrupted with a
     checkpoint of a whole step, and resuming it gives the straight run bit for bit."""
@@ -140,6 +143,7 @@ def test_ctrl_c_stops_between_steps_and_the_run_resumes(straight, tmp_path, monk
     _assert_same_run(tmp_path, straight[0])
 
 
+@pytest.mark.slow
 def test_dambreak_front_series_survives_a_restart(tmp_path):
     """The dam-break case keeps its front series in memory: a restart must carry it (case state)."""
     over = {"dp": 0.04, "output.vtk": False, "output.plot": False}

@@ -34,6 +34,7 @@ def test_hydrostatic_tank(tmp_path):
     assert abs(m["surface_drop"]) < 0.5 * cfg.dp, m
 
 
+@pytest.mark.slow
 def test_dambreak_front_against_koshizuka_oka(tmp_path):
     """Surge front at t = 0.092, 0.368, 0.565 s within 10 % of Koshizuka & Oka (1996) at dp = 0.05 m
     (H/dp = 40; DualSPHysics-class WCSPH is within ~5 % at finer dp; the coarse run earns the margin)."""
@@ -70,6 +71,7 @@ def test_unstable_run_ends_unstable_with_readable_files(tmp_path):
     assert len(frames) >= 2 and all((tmp_path / fr.get("file")).exists() for fr in frames)
 
 
+@pytest.mark.slow
 def test_interrupt_leaves_valid_files(tmp_path):
     """SIGINT (Ctrl-C) mid-run ends as `interrupted`, exit code 130, with valid HDF5 and ParaView files."""
     case = tmp_path / "case.yaml"
@@ -113,6 +115,7 @@ def test_moving_boundary_follows_its_motion(tmp_path):
     assert expect_dx[0] == pytest.approx(amp * np.sin(w * t), rel=1e-9)  # past the ramp: the pure sine
 
 
+@pytest.mark.slow
 def test_run_folder_contents(tmp_path):
     """The CLI run writes the resolved config, a full summary, HDF5 diagnostics, the ParaView series and a plot."""
     case = tmp_path / "case.yaml"
