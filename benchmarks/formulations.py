@@ -35,6 +35,8 @@ def variants() -> dict[str, dict]:
     for term in DUALSPHYSICS_TERMS:
         out[f"sphwarp+{term}"] = {"physics.formulation": "sphwarp", "physics.dualsphysics_terms": [term]}
     out["sphwarp cubic"] = {"physics.kernel": "cubic", "physics.formulation": "sphwarp"}
+    out["sphwarp cubic+tensile_cubic"] = {"physics.kernel": "cubic", "physics.formulation": "sphwarp",
+                                          "physics.dualsphysics_terms": ["tensile_cubic"]}
     out["dualsphysics cubic"] = {"physics.kernel": "cubic", "physics.formulation": "dualsphysics"}
     return out
 
