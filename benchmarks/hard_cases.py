@@ -106,7 +106,7 @@ def corner_overrides(corner: Corner, wave_height: float, tmax: float | None = No
 
 
 def estimate(config, overrides: dict) -> dict:
-    """Particles and steps at the rest time step (sphwarp.config.derived.estimate_cost) of one corner."""
+    """Particles and steps at the rest time step (sphwarp.core.derived.estimate_cost) of one corner."""
     from sphwarp.api import build_scene, derive, estimate_cost, load_config
 
     cfg = load_config(config, overrides)

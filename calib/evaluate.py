@@ -234,7 +234,7 @@ def sphwarp_run_settings(
     return settings
 
 
-# Design keys through which sphwarp's step estimate is the closed form of sphwarp.config.derived.derive
+# Design keys through which sphwarp's step estimate is the closed form of sphwarp.core.derived.derive
 # (h = coefh sqrt(dim) dp, c0 = coefsound sqrt(g h_swl) with h_swl the fluid's whole layers of dp,
 # dt = cfl min(h / c0, sqrt(h / g))), and keys
 # that do not enter it; any other key is estimated exactly, one config per design.
@@ -249,7 +249,7 @@ def sphwarp_steps_estimate(
     rows of ``X`` with columns ``names``, without building a scene: exact, and vectorised where the
     design's keys are those of :data:`_STEP_KEYS` (the Table-1 parameters)."""
     from sphwarp import api  # lazily: calib imports without Warp
-    from sphwarp.config.derived import derive
+    from sphwarp.core.derived import derive
     from sphwarp.geometry.flume import fluid_extent
 
     X = np.atleast_2d(np.asarray(X, dtype=float))
@@ -274,7 +274,7 @@ def sphwarp_steps_estimate(
     h = col["physics.coefh"] * math.sqrt(ref.dim) * col["dp"]
     if ph.h_swl is not None:
         h_swl = np.full(len(h), ph.h_swl)
-    else:  # the still-water depth is whole particle layers, so it moves with dp (sphwarp.config.derived.derive)
+    else:  # the still-water depth is whole particle layers, so it moves with dp (sphwarp.core.derived.derive)
         h_swl = np.array([float(np.subtract(*fluid_extent(ref.model_copy(update={"dp": dp}))[::-1]))
                           for dp in col["dp"]])
     c0 = col["physics.coefsound"] * np.sqrt(max(d.g, 1e-12) * h_swl)

@@ -1,10 +1,11 @@
 """The public Python API of sphwarp."""
 
-from .config.derived import Derived, derive, estimate_cost
+from .core.derived import Derived, derive, estimate_cost
 from .config.loader import ConfigError, load_config
 from .config.schema import Config
 from .geometry.scene import Scene, build_scene
-from .run import Simulation, resolve_device, run_case
+from .device import resolve_device
+from .run import Simulation, run_case
 from .solver import Solver
 
 __all__ = ["Config", "ConfigError", "Derived", "Scene", "Simulation", "Solver", "build_scene", "derive",

@@ -120,11 +120,11 @@ def main(argv=None) -> int:
 
 
 def _validate(cfg, as_json: bool) -> int:
-    from .config.derived import derive, estimate_cost
+    from .core.derived import derive, estimate_cost
     from .geometry.scene import build_scene
 
     d = derive(cfg)
-    sc = build_scene(cfg, d.b)
+    sc = build_scene(cfg, derived=d)
     cost = estimate_cost(cfg, d, len(sc.types))
     info = {"name": cfg.name, "dim": cfg.dim, "particles_fluid": sc.n_fluid, "particles_boundary": sc.n_boundary,
             **d.as_dict(), **cost}
@@ -141,7 +141,7 @@ def _validate(cfg, as_json: bool) -> int:
         ("particle-steps", f"{cost['particle_steps_estimate']:.3e}"),
         ("wall time (estimate)", ", ".join(f"{k} ~{_fmt_s(v)}" for k, v in cost["wall_time_estimate_s"].items())),
     ]
-    from .config.derived import physics_warnings
+    from .core.derived import physics_warnings
 
     rows += [("warning", w) for w in physics_warnings(cfg, d)]
     if cfg.flume is not None:
@@ -195,7 +195,7 @@ def _run(cfg, args) -> int:
         since = f", resuming at t = {sim.checkpoint['solver']['time']:.4g} s" if sim.checkpoint else ""
         print(f"sphwarp: {cfg.name}: {sim.scene.n_fluid} fluid + {sim.scene.n_boundary} boundary particles "
               f"on {sim.device}, tmax {cfg.tmax} s{since} -> {out}", file=sys.stderr)
-        from .config.derived import physics_warnings
+        from .core.derived import physics_warnings
 
         for w in physics_warnings(cfg, sim.derived):
             print(f"warning: {w}", file=sys.stderr)

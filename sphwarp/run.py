@@ -24,9 +24,10 @@ import warp as wp
 import yaml
 
 from .cases import make_case
-from .config.derived import derive, estimate_cost, physics_warnings
+from .core.derived import derive, estimate_cost, physics_warnings
 from .config.loader import load_config
 from .config.schema import Config
+from .device import resolve_device
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
 from .io.checkpoint import CheckpointError, check_resumable, checkpoint_digest, read_checkpoint, write_checkpoint
@@ -35,30 +36,6 @@ from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_mu
 from .solver import Solver
 
 H5_FLUSH_WALL_S = 10.0  # flush buffered HDF5 rows at least this often [s of wall time]
-
-
-def resolve_device(device: str | None):
-    """A Warp device from a user string: None -> CUDA when available, else CPU; a clear error if unavailable."""
-    wp.init()
-    if device is None:
-        return wp.get_device("cuda:0" if wp.get_cuda_device_count() > 0 else "cpu")
-    if device == "cpu":
-        return wp.get_device("cpu")
-    n = wp.get_cuda_device_count()
-    have = ", ".join(["cpu"] + [f"cuda:{i}" for i in range(n)])
-    if device == "cuda" or device.startswith("cuda:"):
-        idx = "0" if device == "cuda" else device.split(":", 1)[1]
-        if idx.isdigit() and int(idx) < n:
-            return wp.get_device(f"cuda:{idx}")
-        if idx.isdigit() and n == 0:
-            raise ValueError(f"device {device}: no such device here: Warp sees no CUDA device (no NVIDIA GPU or "
-                             "driver); use --device cpu (device='cpu' in Python), or leave it out to take CUDA "
-                             "when present")
-        if idx.isdigit():
-            raise ValueError(f"device {device}: no such device here (available: {have}); pick one of those with "
-                             "--device (device= in Python); `python -m sphwarp info` lists them")
-    raise ValueError(f"device {device}: expected cpu, cuda or cuda:N (available here: {have}); "
-                     "e.g. --device cpu (device='cpu' in Python)")
 
 
 def next_step(status: str, reason: str, causes: Mapping[str, int] | None = None) -> str:
@@ -193,7 +170,7 @@ class Simulation:
         self.device = resolve_device(device) if not isinstance(device, wp.Device) else device
         self.quiet = quiet
         self.derived = derive(cfg)
-        self.scene = build_scene(cfg, self.derived.b)
+        self.scene = build_scene(cfg, derived=self.derived)
         self.case = make_case(cfg, self.derived, self.scene)
         self.solver: Solver | None = None
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import warp as wp
 
-from .config.derived import Derived
+from .core.derived import Derived
 from .config.schema import Config
 from .core.model import Model, State
 from .core.params import vec_types

@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from conftest import ROOT, base_tank
-from sphwarp.config.derived import derive
+from sphwarp.core.derived import derive
 from sphwarp.config.loader import ConfigError, load_config
 
 

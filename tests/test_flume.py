@@ -141,7 +141,7 @@ def test_still_water_level_when_dp_does_not_divide_the_depth(device):
     0.392 m, 8 mm = 0.33 dp below d). The fluid starts hydrostatic under that level, the config warns, and the
     flume's gauges on the initial state read eta = 0 within dp/10 (the flat-surface accuracy of
     test_gauge_on_known_surfaces); measured from d they would read -0.33 dp."""
-    from sphwarp.config.derived import physics_warnings
+    from sphwarp.core.derived import physics_warnings
 
     dp = 0.0245
     cfg, d, sc = _flume_cfg(dp=dp, tmax=0.1)

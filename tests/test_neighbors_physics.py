@@ -136,7 +136,7 @@ def test_fast_math_only_on_cuda_and_switchable(monkeypatch):
     the CPU (clang's -ffast-math may drop the non-finite tests that exclude broken particles)."""
     import types
 
-    from sphwarp.physics.interaction import use_fast_math
+    from sphwarp.device import use_fast_math
 
     cuda, cpu = types.SimpleNamespace(is_cuda=True), types.SimpleNamespace(is_cuda=False)
     monkeypatch.delenv("SPHWARP_FAST_MATH", raising=False)

@@ -69,7 +69,7 @@ def test_cubic_spline_pairs_at_coefh_1_8(device, tensile):
 @pytest.mark.parametrize("kernel,coefh,warns", [("cubic", 1.8, True), ("cubic", 1.0, False), ("wendland", 1.8, False)])
 def test_pairing_warning(kernel, coefh, warns):
     """`physics_warnings` flags the cubic spline past h = 1.5 dp (coefh 1.06 in 2D) and nothing else."""
-    from sphwarp.config.derived import physics_warnings
+    from sphwarp.core.derived import physics_warnings
 
     cfg = load_config(ROOT / "configs" / "hydrostatic.yaml", {"physics.kernel": kernel, "physics.coefh": coefh})
     w = physics_warnings(cfg, derive(cfg))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config.derived import Derived
+from ..core.derived import Derived
 from ..config.schema import Config
 from ..geometry.scene import Scene
 

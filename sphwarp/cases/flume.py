@@ -70,7 +70,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..geometry.flume import flume_layout
 from ..observers import Observer, next_multiple
 from ..waves import (
     NORMALISERS,
@@ -108,7 +107,7 @@ class FlumeCase(Case):
 
     def __init__(self, cfg, derived, scene):
         super().__init__(cfg, derived, scene)
-        self.layout = flume_layout(cfg)
+        self.layout = derived.layout  # sphwarp.geometry.flume.FlumeLayout, built once by derive
         w = cfg.wave
         self.H, self.T, self.d = w.H, self.layout.period, cfg.flume.depth
         self.g = derived.g
@@ -136,7 +135,7 @@ class FlumeCase(Case):
 
         import h5py
 
-        from ..config.derived import derive
+        from ..core.derived import derive
         from ..config.loader import load_config
 
         with h5py.File(Path(run_dir) / "run.h5", "r") as f:

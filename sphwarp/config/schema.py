@@ -4,7 +4,7 @@ Every default is declared once, here, with its meaning, unit and range (the ``de
 field). Case files hold only what differs from these defaults; unknown keys are errors. Vectors are
 given in the run's dimension: ``[x, z]`` in 2D (the x–z plane), ``[x, y, z]`` in 3D. Derived
 quantities (h, c0, B, masses, time-step bounds, particle counts) are computed separately, in
-:mod:`sphwarp.config.derived`; the validated config is never mutated.
+:mod:`sphwarp.core.derived`; the validated config is never mutated.
 """
 
 from __future__ import annotations

@@ -2,13 +2,12 @@
 
 
 import functools
-import os
 
 import warp as wp
 
-# Warp prints a start-up banner and every module load unless told otherwise; set SPHWARP_WARP_VERBOSE=1 to see them.
-if not os.environ.get("SPHWARP_WARP_VERBOSE"):
-    wp.config.log_level = wp.LOG_WARNING
+from ..device import quiet_warp_log
+
+quiet_warp_log()  # Warp's start-up banner and module loads: shown only with SPHWARP_WARP_VERBOSE=1
 
 
 def vec_types(dim: int):

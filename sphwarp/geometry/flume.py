@@ -69,18 +69,18 @@ def flume_pieces(cfg: Config, layout: FlumeLayout):
     return fluid, fixed, [(piston, motion)], [layout.beach]
 
 
-def scene_domain(cfg: Config) -> tuple[list, list]:
-    """(min, max) of the computational domain: the config's, or the flume's."""
+def scene_domain(cfg: Config, layout: FlumeLayout | None) -> tuple[list, list]:
+    """(min, max) of the computational domain: the config's, or the flume's (`layout`, of `flume_layout`)."""
     if cfg.flume is not None:
-        lay = flume_layout(cfg)
-        return list(lay.domain_min), list(lay.domain_max)
+        return list(layout.domain_min), list(layout.domain_max)
     return list(cfg.domain.min), list(cfg.domain.max)
 
 
-def fluid_extent(cfg: Config) -> tuple[float, float]:
-    """(bottom, top) of the fluid at rest [m]: the top is the top face of the particle layers (`lattice_top`)."""
+def fluid_extent(cfg: Config, layout: FlumeLayout | None) -> tuple[float, float]:
+    """(bottom, top) of the fluid at rest [m]: the top is the top face of the particle layers (`lattice_top`);
+    a flume's is its `layout`'s."""
     if cfg.flume is not None:
-        return 0.0, flume_layout(cfg).fill_depth
+        return 0.0, layout.fill_depth
     return min(b.min[-1] for b in cfg.fluid), max(_fill_top(b.min, b.max, cfg.dp) for b in cfg.fluid)
 
 

@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..config.derived import derive
 from ..config.schema import Box, Config, Polygon, Tank
+from ..core.derived import Derived, derive
 from ..kernels.eos import density_from_pressure_numpy
 from .lattice import (extrude_y, lattice_box, lattice_top, merge_close, points_in_polygon, polygon_layers, polygon_signed_area,
                       tank_walls)
@@ -51,17 +51,24 @@ class SceneError(ValueError):
     """A geometry that cannot be built (the message names the config entry)."""
 
 
-def build_scene(cfg: Config, b_tait: float | None = None) -> Scene:
-    """Particles of `cfg`; `b_tait` is the EOS constant B for the hydrostatic density (from the derived quantities)."""
+def build_scene(cfg: Config, b_tait: float | None = None, *, derived: Derived | None = None) -> Scene:
+    """Particles of `cfg`; `b_tait` is the EOS constant B for the hydrostatic density (the derived quantities'
+    `b`; without it every particle starts at rho0). `derived` (of :func:`sphwarp.core.derived.derive`) gives
+    the kernel support and the flume layout; computed here when not given. ``derived=`` alone sets
+    `b_tait` to its `b`."""
+    if derived is None:
+        derived = derive(cfg)
+    elif b_tait is None:
+        b_tait = derived.b
     if cfg.flume is not None:
-        from .flume import flume_layout, flume_pieces
+        from .flume import flume_pieces
 
-        fluid_blocks, fixed, moving, polys = flume_pieces(cfg, flume_layout(cfg))
+        fluid_blocks, fixed, moving, polys = flume_pieces(cfg, derived.layout)
         motions = [m for _, m in moving]
         moving = [(k, pts) for k, (pts, _) in enumerate(moving)]
     else:
         fluid_blocks, fixed, moving, motions, polys = _config_pieces(cfg)
-    return _assemble(cfg, b_tait, fluid_blocks, fixed, moving, motions, polys)
+    return _assemble(cfg, b_tait, derived.support, fluid_blocks, fixed, moving, motions, polys)
 
 
 def _config_pieces(cfg: Config):
@@ -97,7 +104,7 @@ def _config_pieces(cfg: Config):
     return fluid_blocks, fixed, moving, motions, polys
 
 
-def _assemble(cfg, b_tait, fluid_blocks, fixed, moving, motions, polys) -> Scene:
+def _assemble(cfg, b_tait, support, fluid_blocks, fixed, moving, motions, polys) -> Scene:
     dim, dp = cfg.dim, cfg.dp
     fixed = merge_close(fixed, 0.5 * dp) if len(fixed) else np.zeros((0, dim))
     move_pts = np.concatenate([p for _, p in moving]) if moving else np.zeros((0, dim))
@@ -139,7 +146,7 @@ def _assemble(cfg, b_tait, fluid_blocks, fixed, moving, motions, polys) -> Scene
     g = -ph.gravity[2]
     density = np.full(len(positions), ph.rho0)
     if b_tait is not None and g > 0.0:
-        bound_top = boundary_water_surface(positions[n_f:], fluid, top, derive(cfg).support)
+        bound_top = boundary_water_surface(positions[n_f:], fluid, top, support)
         depth = np.concatenate([top - fluid[:, -1], np.maximum(bound_top - positions[n_f:, -1], 0.0)])
         density = density_from_pressure_numpy(ph.rho0 * g * depth, ph.rho0, b_tait, ph.gamma)
     return Scene(dim, dp, positions, types, body, density, motions, fluid_top, fluid_bottom)

@@ -24,7 +24,6 @@ a fluid particle with a boundary neighbour, Fourtakas's hydrostatic term in Dual
 
 import functools
 
-import os
 
 import warp as wp
 
@@ -43,22 +42,12 @@ DDT_MODELS = ("none", "molteni2009", "fourtakas2019")
 
 
 
-def use_fast_math(device) -> bool:
-    """Whether the pair loop is compiled with fast math on `device`: on CUDA unless SPHWARP_FAST_MATH=0 in the
-    environment (nvcc's -use_fast_math: approximate division, sqrt and exp2/log2 powers, denormals flushed;
-    NaN and inf still propagate, so the exclusion of non-finite particles is unchanged), never on the CPU
-    (clang's -ffast-math assumes finite values and may drop those tests). DualSPHysics builds with fast math
-    too (USE_FAST_MATH=YES in its makefiles). benchmarks/RESULTS.md (session 5, H100): +13 % steps/s at
-    219 k particles, F of the H/dp 4 flume within the run-to-run noise of F."""
-    return bool(getattr(device, "is_cuda", False)) and os.environ.get("SPHWARP_FAST_MATH", "1") != "0"
-
-
 @functools.lru_cache(maxsize=None)
 def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, fast_math: bool = False,
                        form: Formulation = Formulation()):
     """Build the interaction kernel for one feature set (memoised). `tensile` adds Monaghan's (2000)
     artificial pressure to the momentum equation (`tensile_monaghan2000`); without it no code for it is generated.
-    `fast_math` compiles it in a module of its own with fast math (see :func:`use_fast_math`); `form` selects
+    `fast_math` compiles it in a module of its own with fast math (see :func:`sphwarp.device.use_fast_math`); `form` selects
     DualSPHysics's choices (`sphwarp.physics.formulation`)."""
     if ddt not in DDT_MODELS:
         raise ValueError(f"unknown density diffusion '{ddt}' (choose one of {DDT_MODELS})")

@@ -1,11 +1,15 @@
-"""Quantities derived from a validated config (never written back into it)."""
+"""Quantities derived from a validated config (never written back into it).
+
+The flume layout (`sphwarp.geometry.flume.FlumeLayout`) is built here once and carried by :class:`Derived`,
+so that the scene builder and the flume case read the same numbers instead of rebuilding them."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field, fields
 
-from .schema import Config
+from ..config.schema import Config
+from ..geometry.flume import FlumeLayout, flume_layout, fluid_extent, scene_domain
 
 # Cost model of a step, used only for the wall-time estimate printed by `validate`; measured values live in
 # benchmarks/RESULTS.md. CPU (1 Warp thread of the dev machine): 1.7e5 particle-steps/s. CUDA (H100, the
@@ -35,25 +39,29 @@ class Derived:
     cell_size: float            # [m]
     domain_min: tuple           # [m]
     domain_max: tuple           # [m]
+    layout: FlumeLayout | None = field(default=None, compare=False, repr=False)  # the flume's, else None
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        """The scalar quantities (the layout left out), as summary.json holds them."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "layout"}
 
 
-def derive(cfg: Config) -> Derived:
+def derive(cfg: Config, layout: FlumeLayout | None = None) -> Derived:
+    """h, c0, B, masses, time-step limits and the cell grid of `cfg`; `layout` is the flume's layout when the
+    caller has it already (built here otherwise)."""
+    if layout is None and cfg.flume is not None:
+        layout = flume_layout(cfg)
     ph = cfg.physics
     dim, dp = cfg.dim, cfg.dp
     h = ph.coefh * math.sqrt(dim) * dp
     g = math.sqrt(sum(c * c for c in ph.gravity))
-    from ..geometry.flume import fluid_extent, scene_domain
-
-    bottom, top = fluid_extent(cfg)
+    bottom, top = fluid_extent(cfg, layout)
     h_swl = ph.h_swl if ph.h_swl is not None else top - bottom
     c0 = ph.coefsound * math.sqrt(max(g, 1e-12) * h_swl)
     b = c0 * c0 * ph.rho0 / ph.gamma
     mass = ph.rho0 * dp**dim
     cell = 2.0 * h
-    dmin, dmax = scene_domain(cfg)
+    dmin, dmax = scene_domain(cfg, layout)
     ext = [hi - lo for lo, hi in zip(dmin, dmax)]
     n = [max(1, math.ceil(e / cell)) for e in ext]
     cells = (n[0], 1, n[1]) if dim == 2 else tuple(n)
@@ -61,7 +69,7 @@ def derive(cfg: Config) -> Derived:
         dim=dim, dp=dp, h=h, support=2.0 * h, h_swl=h_swl, g=g, c0=c0, b=b,
         mass_fluid=mass, mass_boundary=mass, eta2=ph.eta2_coef * h * h,
         dt_cv0=ph.cfl * h / c0, dt_f_gravity=ph.cfl * math.sqrt(h / g) if g > 0 else math.inf,
-        cells=cells, cell_size=cell, domain_min=tuple(dmin), domain_max=tuple(dmax),
+        cells=cells, cell_size=cell, domain_min=tuple(dmin), domain_max=tuple(dmax), layout=layout,
     )
 
 
@@ -91,9 +99,7 @@ def physics_warnings(cfg: Config, d: Derived) -> list[str]:
     out = []
     ratio = d.h / cfg.dp
     if cfg.flume is not None:
-        from ..geometry.flume import fluid_extent
-
-        fill = fluid_extent(cfg)[1]
+        fill = d.layout.fill_depth
         if cfg.flume.depth - fill > 0.05 * cfg.dp:
             n = round(cfg.flume.depth / cfg.dp)
             out.append(f"dp = {cfg.dp:g} m does not divide the depth {cfg.flume.depth:g} m: the particles fill "
