@@ -3,19 +3,21 @@
 The host looks at the device clock once per chunk of steps; a chunk is sized to end near the next
 observer event and to last a fraction of a second of wall time, so progress, Ctrl-C and the
 stability monitor stay responsive without a synchronisation per step.
+
+A run goes through four stages, each a method of :class:`Simulation`: open the outputs (resolved config,
+summary, run.h5, particle series), build the solver and the observers (restored from a checkpoint when
+resuming), advance to tmax, and finish (final checkpoint and rows, summary, metrics, plot).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import os
 import signal
-import subprocess
-import threading
 import time
 import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -23,124 +25,47 @@ import numpy as np
 import warp as wp
 import yaml
 
+from .advice import next_step
 from .cases import make_case
-from .core.derived import derive, estimate_cost, physics_warnings
 from .config.loader import load_config
 from .config.schema import Config
+from .core.derived import derive, estimate_cost, physics_warnings
 from .device import resolve_device
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
 from .io.checkpoint import CheckpointError, check_resumable, checkpoint_digest, read_checkpoint, write_checkpoint
-from .io.run_folder import RunFolder, RunFolderWarning, clear_run_folder  # noqa: F401 (clear_run_folder: API)
+from .io.json_strict import write_json
+from .io.run_folder import RunFolder, RunFolderWarning, clear_run_folder, git_revision  # noqa: F401 (clear_run_folder: API)
 from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple
 from .solver import Solver
+from .stop_signals import STOP_SIGNALS, StopSignals, Stopped
 
 H5_FLUSH_WALL_S = 10.0  # flush buffered HDF5 rows at least this often [s of wall time]
 
 
-def next_step(status: str, reason: str, causes: Mapping[str, int] | None = None) -> str:
-    """What to try after a run that did not complete (empty when it did): the keys or options to change."""
-    causes = causes or {}
-    if status == "completed":
-        return ""
-    if status == "failed":
-        return ("an error inside the run, not in the config: rerun with SPHWARP_DEBUG=1 in the environment for "
-                "the traceback, and report it with summary.json")
-    if status == "interrupted":
-        resume = ("go on from where it stopped with `python -m sphwarp run CONFIG --out RUN_FOLDER --resume` (the "
-                  "folder's checkpoint.npz; run_case(..., resume=True) in Python)")
-        if reason.startswith("wall-time limit"):
-            return (resume + ", raising stability.wall_time_limit (or removing it); or make the run cheaper (a "
-                    "coarser dp, a shorter tmax); `python -m sphwarp validate CONFIG` estimates the cost")
-        return "the data so far are readable in the run folder; " + resume
-    if "time step collapsed" in reason:
-        return ("forces too large for the time step: lower physics.cfl, raise physics.alpha, or add density "
-                "diffusion (--set physics.density_diffusion=fourtakas2019); stability.max_dt_min_steps sets how "
-                "many raises to dt_min are allowed")
-    tips = []
-    if causes.get("left_domain"):
-        tips.append("enlarge `domain` (or raise the walls) if the water leaves it on purpose")
-    if causes.get("density_below_min") or causes.get("density_above_max") or causes.get("non_finite"):
-        tips.append("add density diffusion (--set physics.density_diffusion=fourtakas2019), raise physics.alpha "
-                    "or lower physics.cfl")
-    if not tips:
-        tips.append("lower physics.cfl or raise physics.alpha")
-    return ("; ".join(tips) + "; particles.pvd (point data `excluded`) shows where it went wrong, and "
-            "stability.max_excluded_fraction sets the limit")
+@dataclass
+class WallClock:
+    """Where the wall time of a run segment went: building (scene on the device, kernels compiled), the steps
+    themselves (enqueued and waited for at each chunk's clock read) and the observers (gauges, diagnostics,
+    frames); with the totals of the segments before it (`prior`, `prior_split`) when the run was resumed."""
 
+    prior: float = 0.0
+    prior_split: dict = field(default_factory=dict)
+    start: float = field(default_factory=time.perf_counter)
+    split: dict = field(default_factory=lambda: {"setup": 0.0, "stepping": 0.0, "observers": 0.0})
 
-def git_revision() -> str | None:
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).parent,
-                             capture_output=True, text=True, timeout=5)
-        return out.stdout.strip() or None if out.returncode == 0 else None
-    except (OSError, subprocess.SubprocessError):
-        return None
+    @classmethod
+    def resumed(cls, checkpoint: dict | None) -> WallClock:
+        if checkpoint is None:
+            return cls()
+        return cls(checkpoint["wall_time_s"], dict(checkpoint["wall_time_split_s"]))
 
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
 
-def _write_json(path: Path, data: dict) -> None:
-    """Atomic write of strict JSON: non-finite floats become null (a result file never holds NaN)."""
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(_finite(data), indent=2, default=_json_default, allow_nan=False))
-    os.replace(tmp, path)
-
-
-def _finite(v):
-    if isinstance(v, dict):
-        return {k: _finite(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_finite(x) for x in v]
-    if isinstance(v, (float, np.floating)) and not math.isfinite(float(v)):
-        return None
-    return v
-
-
-def _json_default(v):
-    if isinstance(v, (np.generic,)):
-        return v.item()
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    raise TypeError(type(v).__name__)
-
-
-STOP_SIGNALS = {signal.SIGINT: "stopped by the user (Ctrl-C)",
-                signal.SIGTERM: "stopped by SIGTERM (a kill, or the batch system ending the job)"}
-
-
-class Stopped(KeyboardInterrupt):
-    """SIGINT or SIGTERM received during a run (`signum`); a KeyboardInterrupt, as Ctrl-C always was."""
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-class _StopSignals:
-    """SIGINT and SIGTERM during a run, handled alike: between chunks of steps they raise :class:`Stopped`;
-    while `deferred` (inside a chunk, so that the run stops at a whole step a checkpoint can hold, and
-    while the final checkpoint and summary are written) they are only recorded in `received`. Only in the
-    main thread (a signal handler cannot be set elsewhere; there signals keep their default action)."""
-
-    def __init__(self):
-        self.deferred, self.received, self._old = False, None, {}
-
-    def _handler(self, signum, frame):
-        self.received = self.received or signum
-        if not self.deferred:
-            raise Stopped(signum)
-
-    def raise_if_received(self) -> None:
-        if self.received is not None:
-            raise Stopped(self.received)
-
-    def __enter__(self) -> _StopSignals:
-        if threading.current_thread() is threading.main_thread():
-            self._old = {s: signal.signal(s, self._handler) for s in STOP_SIGNALS}
-        return self
-
-    def __exit__(self, *exc_info) -> None:
-        for s, old in self._old.items():
-            signal.signal(s, old)
+    def totals(self) -> tuple[float, dict]:
+        """(wall time, split) of the whole run so far, every segment included."""
+        return self.prior + self.elapsed(), {k: self.prior_split.get(k, 0.0) + v for k, v in self.split.items()}
 
 
 class Simulation:
@@ -173,13 +98,16 @@ class Simulation:
         self.scene = build_scene(cfg, derived=self.derived)
         self.case = make_case(cfg, self.derived, self.scene)
         self.solver: Solver | None = None
+        self.summary: dict[str, Any] = {}
+        self._h5 = self._series = None
+        self._observers: list[Observer] = []
 
     # ------------------------------------------------------------------------------------------
     def run(self) -> dict:
         """Run into the folder, holding its lock throughout; returns the summary (also in summary.json).
         SIGINT (Ctrl-C) and SIGTERM end the run as interrupted at the end of a chunk of whole steps, with
         its checkpoint and summary written (`stopped_by_signal` in the summary)."""
-        with _StopSignals() as signals:
+        with StopSignals() as signals:
             for message in self.folder.open():  # the lock, then the checks again under it
                 warnings.warn(message, RunFolderWarning, stacklevel=2)
             try:
@@ -190,11 +118,50 @@ class Simulation:
             finally:
                 self.folder.close()
 
-    def _run(self, signals: _StopSignals) -> dict:
-        cfg, d, sc, folder = self.cfg, self.derived, self.scene, self.folder
-        ck = self.checkpoint
+    def _run(self, signals: StopSignals) -> dict:
+        self._open_outputs()
+        self._clock = WallClock.resumed(self.checkpoint)
+        self._diag = Diagnostics(self.cfg.output.diagnostics_interval, self._h5, self.case)
+        try:
+            self._build_observers()
+            status, reason = self._advance(signals)
+        except KeyboardInterrupt as exc:
+            signum = exc.signum if isinstance(exc, Stopped) else signal.SIGINT
+            status, reason = "interrupted", STOP_SIGNALS[signum]
+            self.summary["stopped_by_signal"] = signal.Signals(signum).name
+            signals.received = None  # handled: only a signal from now on cuts the ending short
+        except Exception as exc:  # the run folder must still say what happened
+            status, reason = "failed", f"{type(exc).__name__}: {exc}"
+            if os.environ.get("SPHWARP_DEBUG"):
+                raise
+        finally:
+            signals.deferred = True  # from here on a signal waits: the checkpoint and summary get written
+        return self._finish(status, reason, signals)
+
+    # -- stage 1: outputs ----------------------------------------------------------------------
+    def _open_outputs(self) -> None:
+        """The resolved config, the summary of a run started (status "running"), run.h5 and the particle series."""
+        cfg, folder, ck = self.cfg, self.folder, self.checkpoint
         folder.record("config.resolved.yaml", "summary.json")
         (self.out / "config.resolved.yaml").write_text(yaml.safe_dump(cfg.model_dump(), sort_keys=False))
+        self.summary = self._initial_summary()
+        write_json(self.out / "summary.json", self.summary)
+        if cfg.output.hdf5:
+            from .io import RunFile
+
+            folder.record("run.h5")
+            self._h5 = RunFile(self.out / "run.h5", attrs={"name": cfg.name, "config": cfg.model_dump(),
+                                                           "warp_version": wp.__version__, "device": str(self.device),
+                                                           "git_revision": self.summary["git_revision"] or ""},
+                               resume_rows=ck["h5_rows"] if ck is not None else None)
+        if cfg.output.vtk and cfg.output.frame_interval > 0:
+            from .io import ParticleSeries
+
+            self._series = ParticleSeries(self.out, frames=ck["frames"] if ck is not None else (),
+                                          on_file=lambda path: folder.record(path.name))
+
+    def _initial_summary(self) -> dict[str, Any]:
+        cfg, d, sc, ck = self.cfg, self.derived, self.scene, self.checkpoint
         summary: dict[str, Any] = {
             "status": "running", "reason": "", "name": cfg.name, "case": cfg.case,
             "particles_fluid": sc.n_fluid, "particles_boundary": sc.n_boundary, "steps": 0, "sim_time": 0.0,
@@ -205,197 +172,44 @@ class Simulation:
         }
         if ck is not None:  # every restart of this run: where it went on from
             summary["resumed_from"] = [*ck["resumed_from"], {"time": ck["solver"]["time"], "steps": ck["solver"]["steps"]}]
-        _write_json(self.out / "summary.json", summary)
-        h5 = series = None
-        if cfg.output.hdf5:
-            from .io import RunFile
-
-            folder.record("run.h5")
-            h5 = RunFile(self.out / "run.h5", attrs={"name": cfg.name, "config": cfg.model_dump(),
-                                                    "warp_version": wp.__version__, "device": str(self.device),
-                                                    "git_revision": summary["git_revision"] or ""},
-                         resume_rows=ck["h5_rows"] if ck is not None else None)
-        if cfg.output.vtk and cfg.output.frame_interval > 0:
-            from .io import ParticleSeries
-
-            series = ParticleSeries(self.out, frames=ck["frames"] if ck is not None else (),
-                                    on_file=lambda path: folder.record(path.name))
-        wall0 = time.perf_counter()
-        # where the wall time went: building (scene on the device, kernels compiled), the steps themselves
-        # (enqueued and waited for at each chunk's clock read) and the observers (gauges, diagnostics, frames)
-        split = {"setup": 0.0, "stepping": 0.0, "observers": 0.0}
-        status, reason = "completed", ""
-        progress = None
-        observers: list[Observer] = []
-        diag = Diagnostics(cfg.output.diagnostics_interval, h5, self.case)
-        prior_wall = ck["wall_time_s"] if ck is not None else 0.0  # of the segments before this one
-        prior_split = dict(ck["wall_time_split_s"]) if ck is not None else {}
-
-        def write_ckpt(t_now: float) -> None:
-            """Write the restart checkpoint of the state now (a step end) and of everything observed so far."""
-            wall_now = time.perf_counter() - wall0
-            folder.record(CHECKPOINT_FILE)
-            write_checkpoint(self.out, {
-                "config": cfg.model_dump(), "git_revision": summary["git_revision"],
-                "resumed_from": summary.get("resumed_from", []),
-                "solver": self.solver.state_dict(),
-                "observers": [o.state_dict() for o in observers if not isinstance(o, Checkpoints)],
-                "case": self.case.state_dict(),
-                "h5_rows": h5.row_counts() if h5 is not None else {},  # flushes first
-                "frames": [(ft, p.name) for ft, p in series.frames] if series is not None else [],
-                "wall_time_s": prior_wall + wall_now,
-                "wall_time_split_s": {k: prior_split.get(k, 0.0) + v for k, v in split.items()},
-            })
-            summary["checkpoint"] = {"file": CHECKPOINT_FILE, "time": t_now}
-
-        try:
-            self.solver = solver = Solver(cfg, d, sc, device=self.device)
-            summary["features"] = dataclasses.asdict(solver.model.features)  # what the kernels were built with
-            summary["warnings"] = physics_warnings(cfg, d)
-            observers = [diag]
-            if series is not None:
-                observers.append(Frames(cfg.output.frame_interval, series, cfg.dim, sc.types, cfg.physics.rho0, d.b,
-                                        cfg.physics.gamma))
-            observers += self.case.observers(solver, h5)
-            if ck is not None:
-                self._restore(ck, observers)
-            if cfg.output.checkpoint and cfg.output.checkpoint_interval:
-                ckpt = Checkpoints(cfg.output.checkpoint_interval, write_ckpt)  # last: sees the others' rows
-                t_now = solver.clock()[0]
-                ckpt.next_time = next_multiple(t_now, ckpt.interval) if ck is not None else ckpt.interval
-                observers.append(ckpt)
-            if cfg.output.progress and not self.quiet:
-                from tqdm import tqdm
-
-                progress = tqdm(total=cfg.tmax, unit="s", mininterval=1.0, bar_format=
-                                "{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]")
-            t, steps, dt = solver.clock()  # 0, 0, CFL h / c0 unless resumed
-            chunk = 1
-            last_flush = time.perf_counter()
-            split["setup"] = last_flush - wall0
-            while True:
-                due = [o for o in observers if t >= o.next_time - 1e-12]
-                if due:
-                    obs0 = time.perf_counter()
-                    view = View(solver)
-                    for o in due:
-                        o.fire(t, steps, dt, view)
-                    excluded, dt_raised = solver.counters_host()
-                    if dt_raised > cfg.stability.max_dt_min_steps:
-                        status = "unstable"
-                        reason = (f"the time step collapsed: dt had to be raised to dt_min = {cfg.physics.dt_min:g} s "
-                                  f"{dt_raised} times by t = {t:.4f} s (step {steps})")
-                        break
-                    if excluded > cfg.stability.max_excluded_fraction * sc.n_fluid:
-                        status = "unstable"
-                        causes = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in solver.exclusion_causes().items() if v)
-                        reason = (f"{excluded} of {sc.n_fluid} fluid particles excluded by t = {t:.4f} s (step {steps}), "
-                                  f"above the limit of {cfg.stability.max_excluded_fraction:.2%}: {causes} "
-                                  f"(valid density [{cfg.stability.rho_min}, {cfg.stability.rho_max}] kg/m^3)")
-                        break
-                    split["observers"] += time.perf_counter() - obs0
-                if t >= cfg.tmax - 1e-12:
-                    break
-                limit = cfg.stability.wall_time_limit
-                if limit is not None and time.perf_counter() - wall0 > limit:
-                    status, reason = "interrupted", f"wall-time limit of {limit:g} s reached at t = {t:.4f} s"
-                    break
-                if not (math.isfinite(t) and math.isfinite(dt)):
-                    status, reason = "unstable", f"the time step became non-finite at step {steps}"
-                    break
-                if h5 is not None and time.perf_counter() - last_flush > H5_FLUSH_WALL_S:
-                    h5.flush()  # readers (a notebook, a crash) see the series at most this far behind
-                    last_flush = time.perf_counter()
-                target = min([o.next_time for o in observers] + [cfg.tmax])
-                n = max(1, min(chunk, int(math.ceil((target - t) / max(dt, 1e-12)))))
-                wall_last = time.perf_counter()
-                signals.deferred = True
-                solver.advance(n)
-                signals.deferred = False
-                signals.raise_if_received()
-                t_prev = t
-                t, steps, dt = solver.clock()
-                split["stepping"] += time.perf_counter() - wall_last
-                rate = n / max(time.perf_counter() - wall_last, 1e-6)  # steps per second of wall time
-                chunk = int(max(1, min(5000, 0.25 * rate)))              # ~0.25 s of work per chunk
-                if progress is not None:
-                    progress.update(min(t, cfg.tmax) - min(t_prev, cfg.tmax))
-                    progress.set_postfix_str(f"{rate:.0f} steps/s, step {steps}")
-        except KeyboardInterrupt as exc:
-            signum = exc.signum if isinstance(exc, Stopped) else signal.SIGINT
-            status, reason = "interrupted", STOP_SIGNALS[signum]
-            summary["stopped_by_signal"] = signal.Signals(signum).name
-            signals.received = None  # handled: only a signal from now on cuts the ending short
-        except Exception as exc:  # the run folder must still say what happened
-            status, reason = "failed", f"{type(exc).__name__}: {exc}"
-            if os.environ.get("SPHWARP_DEBUG"):
-                raise
-        finally:
-            signals.deferred = True  # from here on a signal waits: the checkpoint and summary get written
-            if progress is not None:
-                progress.close()
-        wall = time.perf_counter() - wall0
-        # Final state: the observers that record it fire once more if their last event was earlier. The
-        # checkpoint is written before that, so that it holds what a run that never stopped has at t (the
-        # final rows and frame are this segment's ending, cut again on resume).
-        if self.solver is not None:
-            try:
-                t, steps, dt = self.solver.clock()
-                if status in ("completed", "interrupted") and cfg.output.checkpoint:
-                    try:  # a completed run can be extended (a larger tmax), an interrupted one finished
-                        write_ckpt(t)
-                    except Exception as exc:  # e.g. no space left: the run's results still count
-                        summary["checkpoint_error"] = f"{type(exc).__name__}: {exc}"
-                        if os.environ.get("SPHWARP_DEBUG"):
-                            raise
-                view = View(self.solver)
-                for o in observers:
-                    if o.fire_at_end and o.last_time < t:
-                        o.fire(t, steps, dt, view)
-                summary.update(steps=steps, sim_time=t)
-                excluded, dt_raised = self.solver.counters_host()
-                summary.update(particles_excluded=excluded, dt_raised_to_min=dt_raised,
-                               exclusion_causes=self.solver.exclusion_causes())
-            except Exception as exc:  # pragma: no cover - device lost
-                reason = reason or f"could not read the final state: {exc}"
-                if os.environ.get("SPHWARP_DEBUG"):
-                    raise
-        if h5 is not None:
-            h5.close()
-        split["other"] = max(wall - sum(split.values()), 0.0)
-        if prior_split:  # a resumed run reports the whole run's wall time, every segment included
-            split = {k: prior_split.get(k, 0.0) + v for k, v in split.items()}
-        wall += prior_wall
-        summary.update(status=status, reason=reason, wall_time_s=wall, wall_time_split_s=split,
-                       next_step=next_step(status, reason, summary.get("exclusion_causes")))
-        summary["throughput_particle_steps_per_s"] = summary["steps"] * len(sc.types) / max(wall, 1e-9)
-        try:
-            summary["metrics"] = self.case.metrics()
-        except Exception as exc:  # a metric failing must not lose the run
-            summary["metrics"] = {"error": f"{type(exc).__name__}: {exc}"}
-            if os.environ.get("SPHWARP_DEBUG"):
-                raise
-        _write_json(self.out / "summary.json", summary)
-        if cfg.output.plot:
-            before = set(os.listdir(self.out))
-            signals.deferred = False  # the results are written: a signal now only cuts the plot short
-            try:
-                signals.raise_if_received()
-                rows = {k: np.asarray(v) for k, v in diag.rows.items()}
-                p = self.case.plot(self.out, rows, summary["metrics"])
-                summary["plot"] = p.name if p else None
-            except KeyboardInterrupt as exc:
-                signals.deferred = True
-                summary["plot_error"] = f"not drawn: {exc} received while plotting"
-            except Exception as exc:
-                signals.deferred = True
-                summary["plot_error"] = f"{type(exc).__name__}: {exc}"
-                if os.environ.get("SPHWARP_DEBUG"):
-                    raise
-            signals.deferred = True
-            folder.record_new(before)
-            _write_json(self.out / "summary.json", summary)
         return summary
+
+    # -- stage 2: solver and observers ---------------------------------------------------------
+    def _build_observers(self) -> None:
+        """The solver on the device and the observers in their firing order, restored from the checkpoint when
+        resuming; the checkpoint writer last (it sees the others' rows)."""
+        cfg, d, sc, ck = self.cfg, self.derived, self.scene, self.checkpoint
+        self.solver = solver = Solver(cfg, d, sc, device=self.device)
+        self.summary["features"] = dataclasses.asdict(solver.model.features)  # what the kernels were built with
+        self.summary["warnings"] = physics_warnings(cfg, d)
+        self._observers = [self._diag]
+        if self._series is not None:
+            self._observers.append(Frames(cfg.output.frame_interval, self._series, cfg.dim, sc.types, cfg.physics.rho0,
+                                          d.b, cfg.physics.gamma))
+        self._observers += self.case.observers(solver, self._h5)
+        if ck is not None:
+            self._restore(ck, self._observers)
+        if cfg.output.checkpoint and cfg.output.checkpoint_interval:
+            ckpt = Checkpoints(cfg.output.checkpoint_interval, self._write_checkpoint)
+            t_now = solver.clock()[0]
+            ckpt.next_time = next_multiple(t_now, ckpt.interval) if ck is not None else ckpt.interval
+            self._observers.append(ckpt)
+
+    def _write_checkpoint(self, t_now: float) -> None:
+        """Write the restart checkpoint of the state now (a step end) and of everything observed so far."""
+        wall, split = self._clock.totals()
+        self.folder.record(CHECKPOINT_FILE)
+        write_checkpoint(self.out, {
+            "config": self.cfg.model_dump(), "git_revision": self.summary["git_revision"],
+            "resumed_from": self.summary.get("resumed_from", []),
+            "solver": self.solver.state_dict(),
+            "observers": [o.state_dict() for o in self._observers if not isinstance(o, Checkpoints)],
+            "case": self.case.state_dict(),
+            "h5_rows": self._h5.row_counts() if self._h5 is not None else {},  # flushes first
+            "frames": [(ft, p.name) for ft, p in self._series.frames] if self._series is not None else [],
+            "wall_time_s": wall, "wall_time_split_s": split,
+        })
+        self.summary["checkpoint"] = {"file": CHECKPOINT_FILE, "time": t_now}
 
     def _restore(self, ck: dict, observers: list[Observer]) -> None:
         """Put a checkpoint's state into the new solver, observers and case (same order as when written)."""
@@ -409,6 +223,172 @@ class Simulation:
         for o, st in zip(observers, states):
             o.load_state_dict({**st, "checkpoint_time": t})
         self.case.load_state_dict(ck["case"])
+
+    # -- stage 3: advance ----------------------------------------------------------------------
+    def _advance(self, signals: StopSignals) -> tuple[str, str]:
+        """Step to tmax in chunks, firing the observers when due; (status, reason) of how the stepping ended."""
+        cfg, solver = self.cfg, self.solver
+        progress = self._progress_bar()
+        try:
+            t, steps, dt = solver.clock()  # 0, 0, CFL h / c0 unless resumed
+            chunk = 1
+            last_flush = time.perf_counter()
+            self._clock.split["setup"] = last_flush - self._clock.start
+            while True:
+                ended = self._fire_due(t, steps, dt)
+                if ended is None and t >= cfg.tmax - 1e-12:
+                    ended = ("completed", "")
+                ended = ended or self._limit_reached(t, steps, dt)
+                if ended is not None:
+                    return ended
+                if self._h5 is not None and time.perf_counter() - last_flush > H5_FLUSH_WALL_S:
+                    self._h5.flush()  # readers (a notebook, a crash) see the series at most this far behind
+                    last_flush = time.perf_counter()
+                t_prev = t
+                t, steps, dt, rate = self._step_chunk(signals, t, dt, chunk)
+                chunk = int(max(1, min(5000, 0.25 * rate)))  # ~0.25 s of work per chunk
+                if progress is not None:
+                    progress.update(min(t, cfg.tmax) - min(t_prev, cfg.tmax))
+                    progress.set_postfix_str(f"{rate:.0f} steps/s, step {steps}")
+        finally:
+            if progress is not None:
+                progress.close()
+
+    def _progress_bar(self):
+        if not self.cfg.output.progress or self.quiet:
+            return None
+        from tqdm import tqdm
+
+        return tqdm(total=self.cfg.tmax, unit="s", mininterval=1.0,
+                    bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]")
+
+    def _fire_due(self, t: float, steps: int, dt: float) -> tuple[str, str] | None:
+        """Fire the observers due at t; ("unstable", why) when the stability limits are passed, else None."""
+        due = [o for o in self._observers if t >= o.next_time - 1e-12]
+        if not due:
+            return None
+        obs0 = time.perf_counter()
+        view = View(self.solver)
+        for o in due:
+            o.fire(t, steps, dt, view)
+        ended = self._instability(t, steps)
+        if ended is None:
+            self._clock.split["observers"] += time.perf_counter() - obs0
+        return ended
+
+    def _instability(self, t: float, steps: int) -> tuple[str, str] | None:
+        """("unstable", why) when dt was raised to dt_min too often or too many fluid particles are excluded."""
+        st, ph, n_fluid = self.cfg.stability, self.cfg.physics, self.scene.n_fluid
+        excluded, dt_raised = self.solver.counters_host()
+        if dt_raised > st.max_dt_min_steps:
+            return "unstable", (f"the time step collapsed: dt had to be raised to dt_min = {ph.dt_min:g} s "
+                                f"{dt_raised} times by t = {t:.4f} s (step {steps})")
+        if excluded > st.max_excluded_fraction * n_fluid:
+            causes = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in self.solver.exclusion_causes().items() if v)
+            return "unstable", (f"{excluded} of {n_fluid} fluid particles excluded by t = {t:.4f} s (step {steps}), "
+                                f"above the limit of {st.max_excluded_fraction:.2%}: {causes} "
+                                f"(valid density [{st.rho_min}, {st.rho_max}] kg/m^3)")
+        return None
+
+    def _limit_reached(self, t: float, steps: int, dt: float) -> tuple[str, str] | None:
+        limit = self.cfg.stability.wall_time_limit
+        if limit is not None and self._clock.elapsed() > limit:
+            return "interrupted", f"wall-time limit of {limit:g} s reached at t = {t:.4f} s"
+        if not (math.isfinite(t) and math.isfinite(dt)):
+            return "unstable", f"the time step became non-finite at step {steps}"
+        return None
+
+    def _step_chunk(self, signals: StopSignals, t: float, dt: float, chunk: int):
+        """Up to `chunk` steps, ending at the next observer event or tmax; (t, steps, dt, steps per wall second)."""
+        target = min([o.next_time for o in self._observers] + [self.cfg.tmax])
+        n = max(1, min(chunk, int(math.ceil((target - t) / max(dt, 1e-12)))))
+        wall_last = time.perf_counter()
+        signals.deferred = True
+        self.solver.advance(n)
+        signals.deferred = False
+        signals.raise_if_received()
+        t, steps, dt = self.solver.clock()
+        self._clock.split["stepping"] += time.perf_counter() - wall_last
+        return t, steps, dt, n / max(time.perf_counter() - wall_last, 1e-6)
+
+    # -- stage 4: finish -----------------------------------------------------------------------
+    def _finish(self, status: str, reason: str, signals: StopSignals) -> dict:
+        """Final checkpoint and rows, then the summary with timing and metrics, then the plot."""
+        wall = self._clock.elapsed()
+        reason = self._record_final_state(status, reason)
+        if self._h5 is not None:
+            self._h5.close()
+        split = dict(self._clock.split)
+        split["other"] = max(wall - sum(split.values()), 0.0)
+        if self._clock.prior_split:  # a resumed run reports the whole run's wall time, every segment included
+            split = {k: self._clock.prior_split.get(k, 0.0) + v for k, v in split.items()}
+        wall += self._clock.prior
+        summary = self.summary
+        summary.update(status=status, reason=reason, wall_time_s=wall, wall_time_split_s=split,
+                       next_step=next_step(status, reason, summary.get("exclusion_causes")))
+        summary["throughput_particle_steps_per_s"] = summary["steps"] * len(self.scene.types) / max(wall, 1e-9)
+        try:
+            summary["metrics"] = self.case.metrics()
+        except Exception as exc:  # a metric failing must not lose the run
+            summary["metrics"] = {"error": f"{type(exc).__name__}: {exc}"}
+            if os.environ.get("SPHWARP_DEBUG"):
+                raise
+        write_json(self.out / "summary.json", summary)
+        if self.cfg.output.plot:
+            self._plot(signals)
+            write_json(self.out / "summary.json", summary)
+        return summary
+
+    def _record_final_state(self, status: str, reason: str) -> str:
+        """The checkpoint of the final state, then the observers that record it fire once more if their last
+        event was earlier, then the final counters into the summary; returns the reason, with why the final
+        state could not be read when that failed. The checkpoint is written first, so that it holds what a
+        run that never stopped has at t (the final rows and frame are this segment's ending, cut again on
+        resume)."""
+        if self.solver is None:
+            return reason
+        try:
+            t, steps, dt = self.solver.clock()
+            if status in ("completed", "interrupted") and self.cfg.output.checkpoint:
+                try:  # a completed run can be extended (a larger tmax), an interrupted one finished
+                    self._write_checkpoint(t)
+                except Exception as exc:  # e.g. no space left: the run's results still count
+                    self.summary["checkpoint_error"] = f"{type(exc).__name__}: {exc}"
+                    if os.environ.get("SPHWARP_DEBUG"):
+                        raise
+            view = View(self.solver)
+            for o in self._observers:
+                if o.fire_at_end and o.last_time < t:
+                    o.fire(t, steps, dt, view)
+            self.summary.update(steps=steps, sim_time=t)
+            excluded, dt_raised = self.solver.counters_host()
+            self.summary.update(particles_excluded=excluded, dt_raised_to_min=dt_raised,
+                                exclusion_causes=self.solver.exclusion_causes())
+        except Exception as exc:  # pragma: no cover - device lost
+            reason = reason or f"could not read the final state: {exc}"
+            if os.environ.get("SPHWARP_DEBUG"):
+                raise
+        return reason
+
+    def _plot(self, signals: StopSignals) -> None:
+        """The case's plot, after the results are written: a signal now only cuts the plot short."""
+        before = set(os.listdir(self.out))
+        signals.deferred = False
+        try:
+            signals.raise_if_received()
+            rows = {k: np.asarray(v) for k, v in self._diag.rows.items()}
+            p = self.case.plot(self.out, rows, self.summary["metrics"])
+            self.summary["plot"] = p.name if p else None
+        except KeyboardInterrupt as exc:
+            signals.deferred = True
+            self.summary["plot_error"] = f"not drawn: {exc} received while plotting"
+        except Exception as exc:
+            signals.deferred = True
+            self.summary["plot_error"] = f"{type(exc).__name__}: {exc}"
+            if os.environ.get("SPHWARP_DEBUG"):
+                raise
+        signals.deferred = True
+        self.folder.record_new(before)
 
 
 def run_case(config: str | Path | Mapping | Config, out_dir: str | Path, overrides: Mapping[str, Any] | None = None,

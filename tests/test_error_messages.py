@@ -25,7 +25,8 @@ from conftest import one_error_line as _one_error_line
 from conftest import sphwarp_cli as _sphwarp
 from sphwarp.api import ConfigError, build_scene, derive, load_config, run_case
 from sphwarp.cases.flume import FlumeCase
-from sphwarp.run import clear_run_folder, next_step
+from sphwarp.advice import next_step
+from sphwarp.run import clear_run_folder
 
 REFERENCE = "`python -m sphwarp reference`"
 

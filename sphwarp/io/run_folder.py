@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -104,6 +105,16 @@ def summary_status(folder: str | os.PathLike) -> str:
         if status == "running":
             return "crashed: it stopped without ending (killed, or its machine lost) and wrote no final summary"
     return status
+
+
+def git_revision() -> str | None:
+    """The short git revision of the sphwarp source that runs (a run folder records it), None outside a checkout."""
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).parent,
+                             capture_output=True, text=True, timeout=5)
+        return out.stdout.strip() or None if out.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError):
+        return None
 
 
 def _list(names: list[str]) -> str:
