@@ -87,10 +87,10 @@ def height_ratio(config: str, overrides: dict) -> dict:
     case = FlumeCase(cfg, derive(cfg), None)
     w = case.windows
     t = np.arange(0.0, cfg.tmax + 1e-9, cfg.gauges.interval)
-    case.point_names, case.point_x = ["x_bar"], [w.x_bar]
-    case.series = {"x_bar": (list(t), [0.0] * len(t))}
-    case.profile_x = case.profile_positions()
-    case.profiles = [(w.t_bar, np.zeros(len(case.profile_x)))]
+    case.record.point_names, case.record.point_x = ["x_bar"], [w.x_bar]
+    case.record.series = {"x_bar": (list(t), [0.0] * len(t))}
+    case.record.profile_x = case.profile_positions()
+    case.record.profiles = [(w.t_bar, np.zeros(len(case.record.profile_x)))]
     by = case.objective_metrics()["by_convention"][PAPER]
     return {name: (v["F_S"], v["F_T"]) for name, v in by.items()}
 

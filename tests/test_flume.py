@@ -118,14 +118,14 @@ def test_probe_metrics_on_synthetic_signals():
     cfg, d, sc = _flume_cfg(tmax=30.0)
     case = FlumeCase(cfg, d, sc)
     x, z = 1.5, 0.25
-    case.probe_at = {"P": (x, z), "dry": (x, 0.45)}
+    case.record.probe_at = {"P": (x, z), "dry": (x, 0.45)}
     t = np.arange(0.0, 30.0, 0.02)
     zr, k, rho_g = z - case.layout.fill_depth, 2 * np.pi / case.L, cfg.physics.rho0 * case.g
     p = rho_g * (case.theory(x, t, 2) * np.cosh(k * (zr + case.d)) / np.cosh(k * case.d) - zr)
     for scale, expect in [(1.0, 0.0), (0.9, 0.1)]:
         u, w = stokes2_velocity(x, zr, t, case.H, case.T, case.d, phase=-cfg.wave.phase, g=case.g)
         vel = np.stack([scale * u - 0.01, scale * w], axis=1)
-        case.probe_rows = {"P": (list(t), list(vel), list(p), [1.0] * len(t)),
+        case.record.probe_rows = {"P": (list(t), list(vel), list(p), [1.0] * len(t)),
                            "dry": (list(t), [np.full(2, np.nan)] * len(t), [np.nan] * len(t), [0.0] * len(t))}
         m = case.metrics()["probes"]
         assert m["P"]["w_rel_rms"] == pytest.approx(expect, abs=1e-9)
@@ -164,28 +164,28 @@ def test_objectives_on_synthetic_signals():
     cfg, d, sc = _flume_cfg(tmax=30.0, **{"objectives.t_window": [5.0, 20.0], "objectives.x_window": [1.0, 4.0],
                                            "objectives.t_bar": 10.0})
     case = FlumeCase(cfg, d, sc)
-    case.point_names, case.point_x = ["x_bar"], [case.windows.x_bar]
+    case.record.point_names, case.record.point_x = ["x_bar"], [case.windows.x_bar]
     t = np.arange(0.0, 30.0, 0.02)
-    case.profile_x = np.arange(0.5, 5.0, 0.05)
+    case.record.profile_x = np.arange(0.5, 5.0, 0.05)
     for scale, expect in [(1.0, 0.0), (0.9, 0.1), (0.0, 1.0)]:
-        case.series = {"x_bar": (list(t), list(scale * case.theory(case.windows.x_bar, t)))}
-        case.profiles = [(10.0, scale * case.theory(case.profile_x, 10.0))]
+        case.record.series = {"x_bar": (list(t), list(scale * case.theory(case.windows.x_bar, t)))}
+        case.record.profiles = [(10.0, scale * case.theory(case.record.profile_x, 10.0))]
         fs, _ = case.f_s()
         ft, _ = case.f_t()
         assert fs == pytest.approx(expect, abs=1e-9) and ft == pytest.approx(expect, abs=1e-9)
     # a wave in antiphase scores 2 (its error is twice the wave); a quarter period off, sqrt(2)
     for shift, expect in [(0.5, 2.0), (0.25, np.sqrt(2.0))]:
-        case.series = {"x_bar": (list(t), list(case.theory(case.windows.x_bar, t + shift * case.T, order=2)))}
+        case.record.series = {"x_bar": (list(t), list(case.theory(case.windows.x_bar, t + shift * case.T, order=2)))}
         assert case.f_t(order=2)[0] == pytest.approx(expect, rel=0.02)  # 2 %: the 2nd harmonic shifts differently
     # a signal that IS the third-order wave scores 0 against order 3 and > 0 against Eq. 1 (the metrics carry both)
-    case.series = {"x_bar": (list(t), list(case.theory(case.windows.x_bar, t, order=3)))}
-    case.profiles = [(10.0, case.theory(case.profile_x, 10.0, order=3))]
+    case.record.series = {"x_bar": (list(t), list(case.theory(case.windows.x_bar, t, order=3)))}
+    case.record.profiles = [(10.0, case.theory(case.record.profile_x, 10.0, order=3))]
     by = case.metrics()["by_theory"]
     assert by["stokes3"]["F_S"] == pytest.approx(0.0, abs=1e-12) and by["stokes3"]["F_T"] == pytest.approx(0.0, abs=1e-12)
     assert by["stokes2"]["F_S"] > 0.02 and by["stokes2"]["F_T"] > 0.02  # the orders differ (~0.04-0.06 here)
     # the objective is the config's theory (stokes2) in the config's convention (rms/piston): the relative RMS of
     # this profile against Eq. 1 over the window x in [1, 4] m, from the formulas
-    x = case.profile_x[(case.profile_x >= 1.0) & (case.profile_x <= 4.0)]
+    x = case.record.profile_x[(case.record.profile_x >= 1.0) & (case.record.profile_x <= 4.0)]
     k, a = 2 * np.pi / case.L, case.H / 2
     eq1 = a * np.cos(k * x - 2 * np.pi / case.T * 10.0)
     eq1 += k * a**2 * np.cosh(k * case.d) * (2 + np.cosh(2 * k * case.d)) / (4 * np.sinh(k * case.d) ** 3) * (

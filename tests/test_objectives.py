@@ -85,8 +85,8 @@ def _score(sph, theory_at, H):
 def _case(path, **over):
     cfg = load_config(path, over)
     case = FlumeCase(cfg, derive(cfg), None)
-    case.point_names, case.point_x = ["x_bar"], [case.windows.x_bar]
-    case.profile_x = case.profile_positions()
+    case.record.point_names, case.record.point_x = ["x_bar"], [case.windows.x_bar]
+    case.record.profile_x = case.profile_positions()
     return case
 
 
@@ -101,9 +101,9 @@ def _sample(case, series_at, profile_at):
     window samples (t, x) as sphwarp selects them (t0 <= t <= t1, x0 <= x <= x1)."""
     w = case.windows
     t = np.arange(0.0, case.cfg.tmax + 1e-9, case.cfg.gauges.interval)
-    case.series = {"x_bar": (list(t), list(series_at(t)))}
-    case.profiles = [(w.t_bar, profile_at(case.profile_x))]
-    return t[(t >= w.t0) & (t <= w.t1)], case.profile_x[(case.profile_x >= w.x0) & (case.profile_x <= w.x1)]
+    case.record.series = {"x_bar": (list(t), list(series_at(t)))}
+    case.record.profiles = [(w.t_bar, profile_at(case.record.profile_x))]
+    return t[(t >= w.t0) & (t <= w.t1)], case.record.profile_x[(case.record.profile_x >= w.x0) & (case.record.profile_x <= w.x1)]
 
 
 def _scores(case):
@@ -259,7 +259,7 @@ def test_stored_results_convert_by_the_theorys_rms_over_H():
     w, H, T, d = case.windows, case.H, case.T, case.d
     t = np.arange(0.0, 20.0 + 1e-9, 0.02)
     t = t[(t >= w.t0) & (t <= w.t1)]
-    x = case.profile_x[(case.profile_x >= w.x0) & (case.profile_x <= w.x1)]
+    x = case.record.profile_x[(case.record.profile_x >= w.x0) & (case.record.profile_x <= w.x1)]
     want = (_rms(_eq1(x, w.t_bar, H, T, d)) / H, _rms(_eq1(w.x_bar, t, H, T, d)) / H)
     assert ratio["stokes2"] == pytest.approx(want, rel=1e-9)
     assert ratio["stokes2"] == pytest.approx((0.353, 0.357), abs=5e-4)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
@@ -229,12 +230,34 @@ def read_group(path: str | os.PathLike, group: str) -> dict[str, np.ndarray]:
     complete rows; other datasets are returned whole.
     """
     with h5py.File(path, "r") as file:
-        h5group = file[group]
-        row_count = len(h5group["time"]) if "time" in h5group else None
-        return {
-            name: dataset[:row_count]
-            if row_count is not None and dataset.maxshape[0] is None
-            else dataset[()]
-            for name, dataset in h5group.items()
-            if isinstance(dataset, h5py.Dataset)
-        }
+        return _tree(file[group], recursive=False).datasets
+
+
+@dataclass
+class H5Tree:
+    """A group of a run file read whole: its datasets (time series cut to the complete rows, as
+    :func:`read_group` cuts them), its attributes (as stored) and its subgroups, in the file's order."""
+
+    datasets: dict[str, np.ndarray] = field(default_factory=dict)
+    attrs: dict[str, object] = field(default_factory=dict)
+    groups: dict[str, H5Tree] = field(default_factory=dict)
+
+
+def read_tree(path: str | os.PathLike, group: str = "/") -> H5Tree:
+    """``group`` of HDF5 file ``path`` with everything below it (see :class:`H5Tree`)."""
+    with h5py.File(path, "r") as file:
+        return _tree(file[group])
+
+
+def _tree(h5group: h5py.Group, recursive: bool = True) -> H5Tree:
+    row_count = len(h5group["time"]) if "time" in h5group else None
+    tree = H5Tree(attrs=dict(h5group.attrs))
+    for name, item in h5group.items():
+        if isinstance(item, h5py.Group):
+            if recursive:
+                tree.groups[name] = _tree(item)
+        elif row_count is not None and item.maxshape[0] is None:
+            tree.datasets[name] = item[:row_count]
+        else:
+            tree.datasets[name] = item[()]
+    return tree
