@@ -16,6 +16,7 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
 
+from calib.evaluators import requires_base_config, resolve_evaluator
 from calib.space import TABLE1_BOUNDS, ParameterSpace
 
 #: The default evaluator: one sphwarp wave-flume run per design.
@@ -161,8 +162,6 @@ class CalibConfig(_Strict):
     def _importable(cls, value: str, info: ValidationInfo) -> str:
         """Imported to check it, unless the config is only read (a calibration folder's, for a report):
         reading a folder must not run code its config names."""
-        from calib.evaluate import resolve_evaluator
-
         if (info.context or {}).get("import_evaluator", True):
             resolve_evaluator(value)
         elif value.count(":") != 1 or not all(value.partition(":")[::2]):
@@ -184,10 +183,11 @@ class CalibConfig(_Strict):
         return value
 
     @model_validator(mode="after")
-    def _consistent(self) -> CalibConfig:
-        if self.evaluator == SPHWARP_EVALUATOR and self.base_config is None:
+    def _consistent(self, info: ValidationInfo) -> CalibConfig:
+        imported = (info.context or {}).get("import_evaluator", True)
+        if self.base_config is None and imported and requires_base_config(self.evaluator):
             raise ValueError(
-                "base_config: required by the sphwarp evaluator; add base_config: a sphwarp case file "
+                f"base_config: required by the evaluator {self.evaluator}; add base_config: a sphwarp case file "
                 "(e.g. configs/calib/tiny_flume_base.yaml), or set another evaluator"
             )
         names = [case.name for case in self.verify]

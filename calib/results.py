@@ -16,8 +16,8 @@ import h5py
 import numpy as np
 import yaml
 
-from calib.config import SPHWARP_EVALUATOR, CalibConfig, load_config
-from calib.evaluate import sphwarp_config
+from calib.config import CalibConfig, load_config
+from calib.evaluators import design_config_of
 
 
 def _plain(value: Any) -> Any:
@@ -90,7 +90,9 @@ def read_virtual(path: str | Path) -> dict[str, Any]:
 
 
 def best_config(config: CalibConfig, params: dict[str, float]) -> dict[str, Any]:
-    """The optimum as a config: a ready sphwarp config for the sphwarp evaluator, else the parameters."""
-    if config.evaluator == SPHWARP_EVALUATOR:
-        return sphwarp_config(params, config.base_config, config.evaluator_options.get("overrides"))
+    """The optimum as a config: the evaluator's config of the design (``design_config``, e.g. a ready sphwarp
+    config), else the parameters."""
+    design_config = design_config_of(config.evaluator)
+    if design_config is not None:
+        return design_config(params, config.base_config, config.evaluator_options.get("overrides"))
     return {"evaluator": config.evaluator, "parameters": params}

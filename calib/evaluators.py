@@ -1,0 +1,49 @@
+"""Evaluators by import path (``"package.module:function"``) and what each can do.
+
+An evaluator declares its capabilities as attributes of the function, which calib reads instead of
+comparing names:
+
+* ``rejects(X, names, **options) -> bool array``: the designs it would fail without running
+  (:func:`calib.evaluate.known_rejections`);
+* ``requires_base_config = True``: a calibration config must give ``base_config``;
+* ``design_config(params, base_config, overrides) -> dict``: the config a design runs with (a
+  calibration's ``best.yaml``).
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+from collections.abc import Callable, Mapping
+from typing import Any
+
+
+@functools.cache
+def resolve_evaluator(target: str) -> Callable[..., Mapping[str, Any]]:
+    """Import ``"package.module:function"``; raises ``ValueError`` with a one-line reason."""
+    module_name, sep, attribute = target.partition(":")
+    if not sep or not module_name or not attribute:
+        raise ValueError(
+            f"evaluator must look like 'package.module:function', got {target!r} (e.g. calib.analytic:pareto5, "
+            "or calib.evaluate:sphwarp_flume)"
+        )
+    try:
+        function = getattr(importlib.import_module(module_name), attribute)
+    except (ImportError, AttributeError) as error:
+        raise ValueError(
+            f"cannot import evaluator {target!r}: {error}; check the spelling, and that the module is installed "
+            "or importable from the working directory"
+        ) from None
+    if not callable(function):
+        raise ValueError(f"evaluator {target!r} is not callable; point it at a function f(params, **options)")
+    return function
+
+
+def requires_base_config(target: str) -> bool:
+    """Whether the evaluator at `target` needs the calibration config's ``base_config``."""
+    return bool(getattr(resolve_evaluator(target), "requires_base_config", False))
+
+
+def design_config_of(target: str) -> Callable[..., dict] | None:
+    """The evaluator's ``design_config(params, base_config, overrides)``, or None if it has none."""
+    return getattr(resolve_evaluator(target), "design_config", None)
