@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from calib.evaluators import resolve_evaluator
+
 # The sphwarp wave-flume evaluator lives in calib.sphwarp_adapter; its names stay importable from here, where
 # calibration configs and archives name it (``evaluator: calib.evaluate:sphwarp_flume``).
 from calib.sphwarp_adapter import (  # noqa: F401

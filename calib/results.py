@@ -8,35 +8,21 @@
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
 import h5py
-import numpy as np
 import yaml
 
 from calib.config import CalibConfig, load_config
 from calib.evaluators import design_config_of
 
 
-def _plain(value: Any) -> Any:
-    """JSON-ready: numpy scalars and arrays to Python, NaN and infinities to null."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
-
-
 def write_json(path: str | Path, data: Any) -> None:
-    Path(path).write_text(json.dumps(_plain(data), indent=2) + "\n")
+    """Write a result file as strict JSON (NaN as null; `sphwarp.io.json_strict`)."""
+    from sphwarp.io.json_strict import write_json as write_strict  # lazily: calib imports without sphwarp
+
+    write_strict(path, data)
 
 
 def read_json(path: str | Path) -> Any:

@@ -14,7 +14,6 @@ is ``1 - significance``, normalised over the parameters to sum to 1 (Fig. 5).
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -66,11 +65,7 @@ def sensitivity(space: ParameterSpace, X: np.ndarray, F: np.ndarray, objective_n
 
 
 def write_sensitivity(path: str | Path, table: dict) -> None:
-    """Write the table as JSON (NaN as null)."""
+    """Write the table as strict JSON (NaN as null)."""
+    from sphwarp.io.json_strict import write_json
 
-    def clean(value):
-        if isinstance(value, dict):
-            return {k: clean(v) for k, v in value.items()}
-        return None if isinstance(value, float) and np.isnan(value) else value
-
-    Path(path).write_text(json.dumps(clean(table), indent=2))
+    write_json(path, table)

@@ -1,10 +1,10 @@
 """The public Python API of sphwarp."""
 
-from .core.derived import Derived, derive, estimate_cost
 from .config.loader import ConfigError, load_config
 from .config.schema import Config
-from .geometry.scene import Scene, build_scene
+from .core.derived import Derived, derive, estimate_cost
 from .device import resolve_device
+from .geometry.scene import Scene, build_scene
 from .run import Simulation, run_case
 from .solver import Solver
 

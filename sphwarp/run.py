@@ -38,7 +38,7 @@ from .io.json_strict import write_json
 from .io.run_folder import RunFolder, RunFolderWarning, clear_run_folder, git_revision  # noqa: F401 (clear_run_folder: API)
 from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple
 from .solver import Solver
-from .stop_signals import STOP_SIGNALS, StopSignals, Stopped
+from .stop_signals import STOP_SIGNALS, Stopped, StopSignals
 
 H5_FLUSH_WALL_S = 10.0  # flush buffered HDF5 rows at least this often [s of wall time]
 

@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 import warp as wp
 
-from .core.derived import Derived
 from .config.schema import Config
+from .core.derived import Derived
 from .core.model import Model, State
 from .core.params import vec_types
 from .core.reductions import SLOTS, fluid_summary_kernel, initial_summary, summary_values

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.derived import Derived
 from ..config.schema import Config
+from ..core.derived import Derived
 from ..geometry.scene import Scene
 
 

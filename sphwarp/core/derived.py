@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 from ..config.schema import Config
-from ..geometry.flume import FlumeLayout, flume_layout, fluid_extent, scene_domain
+from ..geometry.flume import FlumeLayout, fluid_extent, flume_layout, scene_domain
 
 # Cost model of a step, used only for the wall-time estimate printed by `validate`; measured values live in
 # benchmarks/RESULTS.md. CPU (1 Warp thread of the dev machine): 1.7e5 particle-steps/s. CUDA (H100, the

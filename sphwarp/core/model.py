@@ -8,11 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from .derived import Derived
 from ..config.schema import Config
 from ..device import use_fast_math
 from ..geometry.scene import TYPE_MOVING, Scene
 from ..physics.formulation import Formulation
+from .derived import Derived
 from .params import params_struct, vec_types
 
 

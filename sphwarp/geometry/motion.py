@@ -12,8 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..waves import (piston_displacement_linear, piston_displacement_madsen2, piston_velocity_linear,
-                     piston_velocity_madsen2, ramp_half_cosine)
+from ..waves import (
+    piston_displacement_linear,
+    piston_displacement_madsen2,
+    piston_velocity_linear,
+    piston_velocity_madsen2,
+    ramp_half_cosine,
+)
 
 
 @dataclass(frozen=True)

@@ -18,8 +18,16 @@ import numpy as np
 from ..config.schema import Box, Config, Polygon, Tank
 from ..core.derived import Derived, derive
 from ..kernels.eos import density_from_pressure_numpy
-from .lattice import (extrude_y, lattice_box, lattice_top, merge_close, points_in_polygon, polygon_layers, polygon_signed_area,
-                      tank_walls)
+from .lattice import (
+    extrude_y,
+    lattice_box,
+    lattice_top,
+    merge_close,
+    points_in_polygon,
+    polygon_layers,
+    polygon_signed_area,
+    tank_walls,
+)
 from .motion import motion_from_config
 from .water_column import boundary_water_surface
 

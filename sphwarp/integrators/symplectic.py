@@ -29,8 +29,8 @@ import functools
 
 import warp as wp
 
-from ..core.params import params_struct, vec_types
 from ..core.codes import CODE_EXCLUDED, CODE_FLUID, CODE_MOVING
+from ..core.params import params_struct, vec_types
 
 wp.set_module_options({"enable_backward": False})  # forward-only kernels: no adjoints generated
 

@@ -24,15 +24,19 @@ a fluid particle with a boundary neighbour, Fourtakas's hydrostatic term in Dual
 
 import functools
 
-
 import warp as wp
 
+from ..core.codes import CODE_EXCLUDED, CODE_FLUID
 from ..core.params import params_struct, vec_types
 from ..kernels.eos import tait_state
 from ..kernels.smoothing import kernel_funcs
-from ..kernels.terms import (ddt_fourtakas2019, ddt_fourtakas2019_dsph, ddt_molteni2009, tensile_monaghan2000,
-                             viscosity_monaghan1992)
-from ..core.codes import CODE_EXCLUDED, CODE_FLUID
+from ..kernels.terms import (
+    ddt_fourtakas2019,
+    ddt_fourtakas2019_dsph,
+    ddt_molteni2009,
+    tensile_monaghan2000,
+    viscosity_monaghan1992,
+)
 from ..neighbors.cell_list import cell_range_func
 from .formulation import Formulation
 
