@@ -16,7 +16,7 @@ def _cuda_available() -> bool:
     try:
         import warp as wp
 
-        from sphwarp.core.params import init_warp
+        from sphwarp.device import init_warp
 
         init_warp()
         return wp.get_cuda_device_count() > 0

@@ -4,7 +4,7 @@ Every default is declared once, here, with its meaning, unit and range (the ``de
 field). Case files hold only what differs from these defaults; unknown keys are errors. Vectors are
 given in the run's dimension: ``[x, z]`` in 2D (the x–z plane), ``[x, y, z]`` in 3D. Derived
 quantities (h, c0, B, masses, time-step bounds, particle counts) are computed separately, in
-:mod:`sphwarp.config.derived`; the validated config is never mutated.
+:mod:`sphwarp.core.derived`; the validated config is never mutated.
 """
 
 from __future__ import annotations
@@ -305,7 +305,7 @@ class Gauges(_Strict):
 
 class Objectives(_Strict):
     """The objectives F_S (space) and F_T (time), Eq. 23–24: their windows (defaults from the wave's group velocity),
-    normaliser and phase convention (sphwarp/cases/flume.py, docs/objectives.md)."""
+    normaliser and phase convention (sphwarp/cases/flume/metrics.py, docs/objectives.md)."""
 
     x_bar: Optional[float] = Field(None, description="gauge position of F_T [m]; default: flume length / 3")
     t_window: Optional[list[float]] = Field(
