@@ -137,7 +137,7 @@ def test_sphwarp_flume_without_wave_or_in_3d():
 
 def test_sphwarp_scene_errors(capsys, case):
     code, text = _sphwarp(capsys, "validate", case, "--dp", "1.0")
-    assert code == 2 and "(the block is thinner than dp); make it thicker or use a smaller dp (--dp)" in text
+    assert code == 2 and "the block is thinner than dp: no particle fits; make it thicker or use a smaller dp (--dp)" in text
     cfg = base_tank(fluid=[{"min": [0.0, 0.0], "max": [0.03, 0.2]}],
                     boundaries=[{"type": "box", "min": [-0.05, -0.05], "max": [0.1, 0.3]}])
     code, text = _sphwarp(capsys, "validate", _write(case, cfg))

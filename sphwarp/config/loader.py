@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import re
 import typing
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -51,7 +52,7 @@ def read_yaml(path: str | Path) -> dict:
         raise ConfigError(f"{path}: no such config file; check the path (the shipped cases are in configs/, "
                           "e.g. configs/quickstart.yaml)")
     try:
-        data = yaml.safe_load(path.read_text())
+        data = load_yaml_unique(path.read_text(), str(path))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
@@ -67,6 +68,40 @@ def read_yaml(path: str | Path) -> dict:
         raise ConfigError(f"{path}: the top level must be a mapping of keys (`dp: 0.02`, `tmax: 1.0`, ...), "
                           f"got a {type(data).__name__}; start from configs/quickstart.yaml")
     return data
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, except that a key given twice in one mapping is an error (PyYAML keeps the last)."""
+
+
+def load_yaml_unique(text: str, origin: str = "config") -> Any:
+    """`yaml.safe_load(text)`, refusing a key given twice in one mapping with ConfigError naming its path and lines."""
+    loader = _UniqueKeyLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_unique_keys(node, "", origin)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def _check_unique_keys(node, path: str, origin: str) -> None:
+    if isinstance(node, yaml.MappingNode):
+        seen: dict = {}
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+            if key is not None and key_node.tag != "tag:yaml.org,2002:merge":
+                dotted = f"{path}.{key}" if path else key
+                if key in seen:
+                    raise ConfigError(f"{origin}: {dotted}: given twice (lines {seen[key] + 1} and "
+                                      f"{key_node.start_mark.line + 1}); YAML would keep only the last; remove one")
+                seen[key] = key_node.start_mark.line
+            _check_unique_keys(value_node, f"{path}.{key}" if path else str(key), origin)
+    elif isinstance(node, yaml.SequenceNode):
+        for k, item in enumerate(node.value):
+            _check_unique_keys(item, f"{path}[{k}]", origin)
 
 
 def validate(raw: Mapping[str, Any], origin: str = "config", overridden: Sequence[str] = ()) -> Config:
@@ -99,7 +134,13 @@ def _format_error(origin: str, err: dict, overridden: Sequence[str] = ()) -> str
     elif kind == "missing":
         msg = f"required key missing; add it ({REFERENCE} gives its meaning and unit)"
     elif kind == "value_error":  # the schema's own checks: their messages say what to change
+        sub = _SUBKEY.match(msg)
+        if sub and path:  # a section's check that names its own key: `physics` + `coefh: ...` -> physics.coefh
+            path, msg = f"{path}.{sub.group(1)}", msg[sub.end():]
+            dotted.append(sub.group(1))
         msg = f"{msg}{got}"
+    elif kind == "finite_number":
+        msg = f"must be a finite number{got}; give a value in its range ({REFERENCE} lists every key's range)"
     elif kind in _CHOICE_ERRORS:
         msg = f"{msg}{got}; use one of those"
     elif kind in _RANGE_ERRORS:
@@ -118,6 +159,9 @@ def _format_error(origin: str, err: dict, overridden: Sequence[str] = ()) -> str
     if inside:  # the section is the file's, with overrides in it
         msg += f" (with --set {', --set '.join(inside)})"
     return f"{origin}: {path}: {msg}" if path else f"{origin}: {msg}"
+
+
+_SUBKEY = re.compile(r"^([A-Za-z_]\w*): ")
 
 
 def _is_union_tag(p) -> bool:

@@ -5,6 +5,10 @@ field). Case files hold only what differs from these defaults; unknown keys are 
 given in the run's dimension: ``[x, z]`` in 2D (the x–z plane), ``[x, y, z]`` in 3D. Derived
 quantities (h, c0, B, masses, time-step bounds, particle counts) are computed separately, in
 :mod:`sphwarp.config.derived`; the validated config is never mutated.
+
+Numbers must be finite (no ``.inf`` / ``.nan``) and a number is never a switch nor a switch a number
+(``tmax: true`` and ``output.vtk: 1`` are refused); checks across keys (gravity, geometry, gauges,
+sections the case does not read) live in :mod:`sphwarp.config.checks`.
 """
 
 from __future__ import annotations
@@ -13,13 +17,25 @@ from typing import Annotated, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from .checks import check_config, check_kind, check_polygon
+
 Vector = list[float]
 
 
 class _Strict(BaseModel):
-    """Base model: unknown keys are rejected, values are validated on assignment too."""
+    """Base model: unknown keys are rejected, values are validated on assignment too, numbers must be finite,
+    and YAML's true / false are accepted for switches only (pydantic would read them as 1 / 0)."""
 
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_bool_as_number(cls, data):
+        if isinstance(data, dict):
+            for name, value in data.items():
+                if name in cls.model_fields:
+                    check_kind(name, value, cls.model_fields[name].annotation)
+        return data
 
 
 # --------------------------------------------------------------------------------------------------
@@ -170,6 +186,7 @@ class Polygon(_Strict):
         for p in v:
             if len(p) != 2:
                 raise ValueError(f"every vertex needs exactly two coordinates [x, z], got {p}")
+        check_polygon(v)
         return v
 
 
@@ -409,6 +426,9 @@ class Config(_Strict):
         if d == 2 and self.physics.gravity[1] != 0.0:
             raise ValueError("physics.gravity: the y component must be 0 in 2D (the x–z plane); "
                              "give [gx, 0, gz], e.g. [0, 0, -9.81]")
+        if self.flume is not None and self.case != "flume":
+            raise ValueError(f"flume: is read by `case: flume` only (case here: {self.case}), a {self.case} case would "
+                             "ignore it; set case: flume, or remove the flume section")
         if self.flume is not None:
             if d != 2:
                 raise ValueError("flume: the wave flume is 2D; set dim: 2")
@@ -416,8 +436,7 @@ class Config(_Strict):
                 raise ValueError("wave: a flume needs a wave; add a wave section with wave.H and wave.T (or wave.L)")
             if self.fluid or self.boundaries or self.domain is not None:
                 raise ValueError("flume: builds fluid, boundaries and domain itself; remove those keys from the config")
-            if self.case != "flume":
-                raise ValueError("case: a config with a flume must say `case: flume`; add it")
+            check_config(self)
             return self
         if self.case == "flume":
             raise ValueError("flume: `case: flume` needs a `flume` section; add one (see configs/flume/quick.yaml) "
@@ -451,6 +470,7 @@ class Config(_Strict):
                 if not any(abs(c) > 0 for c in motion.direction):
                     raise ValueError(f"boundaries[{i}].motion.direction: must not be the zero vector; give the axis of "
                                      "motion, e.g. [1, 0]")
+        check_config(self)
         return self
 
 

@@ -1,0 +1,295 @@
+"""Checks of a config across its keys: input that validates key by key but makes no physical sense.
+
+Called by the schema's validators (:mod:`sphwarp.config.schema`), so every way in (a YAML file, a dict, the
+API, calibration) meets them. Each raises ``ValueError("key.path: what is wrong (got value); what to
+change")``; the loader turns it into one line naming the file or the ``--set`` that gave the value.
+
+* kinds: a YAML ``true`` / ``false`` given for a number, or a number for a switch;
+* gravity: non-zero (c0 = coefsound sqrt(|g| h_swl)), and along -z in the cases that measure against a
+  vertical gravity (hydrostatic tank, dam break, flume);
+* sections the case does not read (``wave`` or ``gauges`` without a flume, ...);
+* geometry: dp against the fluid blocks, overlapping fluid blocks (doubled particles), boundaries (a tank's
+  inner faces) outside the domain, self-intersecting polygons, h_swl deeper than the domain;
+* flume: dp and the wave height against the depth, gauges, probes and objective windows inside the water;
+* parameters the kernels take in float32 (h, c0, B, particle mass) within its range.
+"""
+
+from __future__ import annotations
+
+import math
+import typing
+from typing import Any
+
+FLOAT32_MAX = 3.4e38
+FLOAT32_TINY = 1.2e-38  # smallest normal float32
+BREAKING_RATIO = 0.78  # depth-limited breaking H / d (McCowan 1894)
+
+
+# --------------------------------------------------------------------------------------------------
+# kinds of values
+
+
+def _kinds(annotation) -> set:
+    """The scalar types an annotation admits (through Optional, list, Union, Annotated, Literal)."""
+    if annotation is bool:
+        return {bool}
+    if annotation in (int, float):
+        return {float}
+    origin = typing.get_origin(annotation)
+    if origin is typing.Literal:
+        return {type(a) if not isinstance(a, bool) else bool for a in typing.get_args(annotation)}
+    out = set()
+    for arg in typing.get_args(annotation):
+        if arg is not type(None):
+            out |= _kinds(arg)
+    return out
+
+
+def _flat(value):
+    if isinstance(value, (list, tuple)):
+        for v in value:
+            yield from _flat(v)
+    else:
+        yield value
+
+
+def check_kind(name: str, value: Any, annotation) -> None:
+    """ValueError naming key `name` if `value` is a YAML true / false where a number is expected (pydantic would
+    take it as 1 / 0), or a number where a switch (true / false) is expected."""
+    kinds = _kinds(annotation)
+    if float in kinds and bool not in kinds and any(isinstance(v, bool) for v in _flat(value)):
+        shown = "[" + ", ".join(str(v).lower() for v in value) + "]" if isinstance(value, list) else str(value).lower()
+        raise ValueError(f"{name}: expects a number, got {shown} (YAML reads true / false as a switch); give "
+                         "the value as a number")
+    if kinds == {bool} and value is not None and not isinstance(value, bool):
+        raise ValueError(f"{name}: expects true or false, got {value!r}; write true or false")
+
+
+# --------------------------------------------------------------------------------------------------
+# the whole config
+
+
+def check_config(cfg) -> None:
+    """Every cross-key check of a validated `cfg` (a :class:`sphwarp.config.schema.Config`); ValueError on the first
+    problem."""
+    _check_gravity(cfg)
+    _check_unread_sections(cfg)
+    if cfg.flume is not None:
+        _check_flume(cfg)
+    else:
+        _check_blocks(cfg)
+    _check_float32(cfg)
+
+
+def _vec(v) -> str:
+    return "[" + ", ".join(f"{c:g}" for c in v) + "]"
+
+
+def _check_gravity(cfg) -> None:
+    g = cfg.physics.gravity
+    if not any(c != 0.0 for c in g):
+        raise ValueError(f"physics.gravity: is zero (got {_vec(g)}), so the speed of sound c0 = coefsound "
+                         "sqrt(|g| h_swl) would be 0 and the fluid would have no stiffness; give gravity, "
+                         "e.g. physics.gravity: [0, 0, -9.81]")
+    if cfg.case in ("hydrostatic", "dambreak", "flume") and not (g[0] == 0.0 and g[1] == 0.0 and g[2] < 0.0):
+        what = {"hydrostatic": "hydrostatic pressure rho0 |g| (z_s - z)", "dambreak": "the Koshizuka & Oka (1996) "
+                "surge front", "flume": "the wave theory (dispersion, Stokes waves, the piston law)"}[cfg.case]
+        raise ValueError(f"physics.gravity: the {cfg.case} case compares with {what}, which needs gravity along -z "
+                         f"(got {_vec(g)}); give [0, 0, -g], e.g. [0, 0, -9.81], or use case: generic")
+
+
+def _check_unread_sections(cfg) -> None:
+    """Sections only a flume reads, given (with values other than their defaults) to another case."""
+    if cfg.flume is not None:
+        return
+    if cfg.wave is not None:
+        raise ValueError(f"wave: only a flume generates a wave (case: flume with a flume section); a {cfg.case} case "
+                         "would ignore it; remove the wave section, or add a flume section and set case: flume")
+    for name in ("gauges", "objectives"):
+        section = getattr(cfg, name)
+        default = type(section)()
+        changed = [k for k in type(section).model_fields if getattr(section, k) != getattr(default, k)]
+        if changed:
+            value = section.model_dump()[changed[0]]
+            raise ValueError(f"{name}.{changed[0]}: {name} are read by a flume only (case: flume); a {cfg.case} case "
+                             f"would ignore them (got {value!r}); remove the {name} section")
+
+
+# --------------------------------------------------------------------------------------------------
+# geometry of a config that gives its own blocks
+
+
+def _extent_box(lo, hi) -> str:
+    return f"{_vec(lo)}–{_vec(hi)}"
+
+
+def boundary_extent(b, dim: int) -> tuple[list, list]:
+    """(lower, upper) corner of the solid that boundary `b` declares, including the sweep of its motion [m]: a box
+    or a polygon whole, a tank its inner box (the fluid-facing faces; the wall layers behind them may reach past
+    the domain: those particles are clamped into the border cells, which keeps the neighbour search exact).
+    A 3D polygon spans the domain along y (None)."""
+    if b.type in ("tank", "box"):
+        lo, hi = list(b.min), list(b.max)
+    else:
+        xs, zs = [p[0] for p in b.points], [p[1] for p in b.points]
+        lo, hi = [min(xs), min(zs)], [max(xs), max(zs)]
+        if dim == 3:
+            lo, hi = [lo[0], None, lo[1]], [hi[0], None, hi[1]]
+    motion = getattr(b, "motion", None)
+    if motion is not None:
+        norm = math.sqrt(sum(c * c for c in motion.direction))
+        for k, c in enumerate(motion.direction):
+            if lo[k] is not None:
+                sweep = motion.amplitude * abs(c) / norm
+                lo[k] -= sweep
+                hi[k] += sweep
+    return lo, hi
+
+
+def _check_blocks(cfg) -> None:
+    d, dp, dom = cfg.dim, cfg.dp, cfg.domain
+    tol = 1e-9 * max(1.0, *(abs(c) for c in dom.min + dom.max))
+    for i, block in enumerate(cfg.fluid):
+        size = [hi - lo for lo, hi in zip(block.min, block.max)]
+        if min(size) < dp:
+            raise ValueError(f"dp: {dp:g} m is larger than fluid[{i}] ({' x '.join(f'{s:g}' for s in size)} m), the "
+                             "block is thinner than dp: no particle fits; make it thicker or use a smaller dp (--dp), "
+                             f"e.g. {min(size) / 4:.4g} m (four particles across its thinnest side)")
+    for i, a in enumerate(cfg.fluid):
+        for j, b in enumerate(cfg.fluid[:i]):
+            lo = [max(p, q) for p, q in zip(a.min, b.min)]
+            hi = [min(p, q) for p, q in zip(a.max, b.max)]
+            if all(h - l > tol for l, h in zip(lo, hi)):
+                raise ValueError(f"fluid[{i}]: overlaps fluid[{j}] in {_extent_box(lo, hi)}, where both would place "
+                                 "particles (doubled mass and pressure); shrink or move one block so that they only "
+                                 "touch, or merge them into one")
+    for i, b in enumerate(cfg.boundaries):
+        lo, hi = boundary_extent(b, d)
+        out = [k for k in range(d) if lo[k] is not None and (lo[k] < dom.min[k] - tol or hi[k] > dom.max[k] + tol)]
+        if out:
+            need_lo = [min(l, m) if l is not None else m for l, m in zip(lo, dom.min)]
+            need_hi = [max(h, m) if h is not None else m for h, m in zip(hi, dom.max)]
+            what = ("the tank's inner faces span" if b.type == "tank" else
+                    f"the {b.type} spans" if b.motion is None else f"the {b.type}, with the motion's sweep, spans")
+            raise ValueError(f"boundaries[{i}]: {what} {_extent_box(lo, hi)}, outside the domain "
+                             f"{_extent_box(dom.min, dom.max)} (fluid leaving the domain is excluded before it meets "
+                             f"the wall); enlarge the domain to at least domain.min: {_vec(need_lo)}, domain.max: "
+                             f"{_vec(need_hi)}, or move the boundary")
+    h_swl = cfg.physics.h_swl
+    height = dom.max[-1] - dom.min[-1]
+    if h_swl is not None and h_swl > height:
+        raise ValueError(f"physics.h_swl: {h_swl:g} m is deeper than the domain is high ({height:g} m); give the "
+                         "still-water depth of the case (or leave h_swl out: the fluid's height)")
+
+
+def check_polygon(points) -> None:
+    """A simple polygon: distinct consecutive vertices, non-zero area, no two edges crossing."""
+    n = len(points)
+    area = 0.5 * sum(points[k][0] * points[(k + 1) % n][1] - points[(k + 1) % n][0] * points[k][1] for k in range(n))
+    edges = [(points[k], points[(k + 1) % n]) for k in range(n)]
+    for k, (a, b) in enumerate(edges):
+        if a == b:
+            raise ValueError(f"vertices {k} and {(k + 1) % n} are the same point {a}; remove one")
+    for i in range(n):
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):
+                continue  # neighbours share a vertex
+            if _segments_cross(*edges[i], *edges[j]):
+                raise ValueError(f"the polygon crosses itself: edge {i} {edges[i][0]}–{edges[i][1]} meets edge {j} "
+                                 f"{edges[j][0]}–{edges[j][1]}; order the vertices along its outline")
+    if area == 0.0:
+        raise ValueError("the polygon has zero area; give at least three points not on one line")
+
+
+def _segments_cross(p1, p2, p3, p4) -> bool:
+    def orient(a, b, c):
+        v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        return (v > 0) - (v < 0)
+
+    def on(a, b, c):  # c on segment ab, given collinear
+        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
+
+    o1, o2, o3, o4 = orient(p1, p2, p3), orient(p1, p2, p4), orient(p3, p4, p1), orient(p3, p4, p2)
+    if o1 != o2 and o3 != o4:
+        return True
+    return ((o1 == 0 and on(p1, p2, p3)) or (o2 == 0 and on(p1, p2, p4)) or (o3 == 0 and on(p3, p4, p1))
+            or (o4 == 0 and on(p3, p4, p2)))
+
+
+# --------------------------------------------------------------------------------------------------
+# flume
+
+
+def _check_flume(cfg) -> None:
+    f, w, dp = cfg.flume, cfg.wave, cfg.dp
+    if dp > f.depth / 4:
+        raise ValueError(f"dp: {dp:g} m leaves fewer than 4 particle layers in the flume's depth {f.depth:g} m; use "
+                         f"dp <= {f.depth / 4:.4g} m (the paper's flume: dp = H / 10.2)")
+    if w.H < dp:
+        raise ValueError(f"wave.H: {w.H:g} m is smaller than dp = {dp:g} m: the wave spans less than one particle; use "
+                         f"dp <= H / 3 = {w.H / 3:.4g} m (the paper's H/dp range is 3.5–12.5) or a higher wave")
+    if w.H > BREAKING_RATIO * f.depth:
+        raise ValueError(f"wave.H: {w.H:g} m exceeds the breaking limit {BREAKING_RATIO} d = "
+                         f"{BREAKING_RATIO * f.depth:.4g} m in the depth d = {f.depth:g} m (McCowan 1894): no regular "
+                         "wave of that height exists; lower wave.H or deepen flume.depth")
+    x_shore = f.length + f.depth / f.beach_slope  # where still water meets the beach
+    where = (f"inside the water: 0 < x < {x_shore:.4g} m (piston at rest at x = 0, still water meets the beach at "
+             f"x = {x_shore:.4g} m)")
+    g = cfg.gauges
+    xs = [(f"gauges.points[{k}].x", p.x) for k, p in enumerate(g.points)]
+    xs += [(f"gauges.probes[{k}].x", p.x) for k, p in enumerate(g.probes)]
+    xs += [(f"gauges.profile.{k}", getattr(g.profile, k)) for k in ("x_min", "x_max")]
+    xs += [("objectives.x_bar", cfg.objectives.x_bar)]
+    if cfg.objectives.x_window is not None:
+        xs += [(f"objectives.x_window[{k}]", v) for k, v in enumerate(cfg.objectives.x_window)]
+    for key, x in xs:
+        if x is not None and not 0.0 < x < x_shore:
+            raise ValueError(f"{key}: {x:g} m lies outside the flume's water; give a position {where}")
+    for k, p in enumerate(g.probes):
+        bottom = max(0.0, (p.x - f.length) * f.beach_slope)
+        crest = f.depth + 0.5 * w.H
+        if not bottom < p.z < crest:
+            raise ValueError(f"gauges.probes[{k}].z: {p.z:g} m is {'above the crests' if p.z >= crest else 'in the bottom'}"
+                             f" at x = {p.x:g} m, where the water spans z = {bottom:.4g} to {crest:.4g} m (crests "
+                             f"d + H/2); give a height in that range (below d - H/2 = {f.depth - 0.5 * w.H:.4g} m for "
+                             "whole series)")
+    pr = g.profile
+    if pr.x_min is not None and pr.x_max is not None and not pr.x_max > pr.x_min:
+        raise ValueError(f"gauges.profile.x_max: {pr.x_max:g} m must exceed x_min ({pr.x_min:g} m); swap or fix them")
+    o = cfg.objectives
+    for key, win in (("x_window", o.x_window), ("t_window", o.t_window)):
+        if win is not None and not win[1] > win[0]:
+            raise ValueError(f"objectives.{key}: [{win[0]:g}, {win[1]:g}] is empty; give [start, end] with end > start")
+    if o.t_window is not None and o.t_window[0] < 0.0:
+        raise ValueError(f"objectives.t_window: starts before t = 0 (got {o.t_window[0]:g} s); give [t0, t1] with "
+                         "0 <= t0 < t1")
+    if cfg.physics.h_swl is not None and cfg.physics.h_swl > f.depth + f.freeboard:
+        raise ValueError(f"physics.h_swl: {cfg.physics.h_swl:g} m is deeper than the flume's walls are high "
+                         f"({f.depth + f.freeboard:g} m); leave it out (the still-water depth) or give the depth")
+
+
+# --------------------------------------------------------------------------------------------------
+# parameters of the kernels
+
+
+def _check_float32(cfg) -> None:
+    """h, eta^2, c0, B and the particle mass reach the kernels as float32: each must be a normal float32."""
+    ph, dim, dp = cfg.physics, cfg.dim, cfg.dp
+    g = math.sqrt(sum(c * c for c in ph.gravity))
+    if cfg.flume is not None:
+        depth = cfg.flume.depth
+    else:
+        depth = max(b.max[-1] for b in cfg.fluid) - min(b.min[-1] for b in cfg.fluid)
+    h_swl = ph.h_swl if ph.h_swl is not None else depth
+    h = ph.coefh * math.sqrt(dim) * dp
+    c0 = ph.coefsound * math.sqrt(g * h_swl)  # products, not powers: an overflow gives inf, not OverflowError
+    values = [("h", h, "dp"), ("eta^2", ph.eta2_coef * h * h, "dp"),
+              ("c0", c0, "physics.gravity, physics.h_swl or physics.coefsound"),
+              ("B", c0 * c0 * ph.rho0 / ph.gamma, "physics.rho0"),
+              ("particle mass", ph.rho0 * dp * dp * (dp if dim == 3 else 1.0), "dp or physics.rho0")]
+    for name, v, keys in values:
+        if not FLOAT32_TINY < v < FLOAT32_MAX:
+            key = keys.split(" ")[0].rstrip(",")
+            raise ValueError(f"{key}: gives {name} = {v:.3g}, outside the float32 range the kernels compute in "
+                             f"({FLOAT32_TINY:.2g} to {FLOAT32_MAX:.2g}); change {keys} to SI values of a realistic "
+                             "case (m, kg/m^3, m/s^2)")
