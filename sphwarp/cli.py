@@ -40,6 +40,8 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("config", help="case file (YAML)")
     _overrides(v)
     v.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    v.add_argument("--device", default=None, help="device whose memory the run must fit: cpu, cuda or cuda:N "
+                                                  "(default: CUDA when available, else CPU)")
 
     st = sub.add_parser("status", help="how the run in a run folder stands: running (by whom), crashed, or how it "
                                        "ended, and what to do next")
@@ -106,7 +108,7 @@ def main(argv=None) -> int:
 
         cfg = load_config(args.config, overrides)
         if args.command == "validate":
-            return _validate(cfg, args.json)
+            return _validate(cfg, args.json, args.device)
         return _run(cfg, args)
     except (ConfigError, _UsageError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -119,15 +121,19 @@ def main(argv=None) -> int:
         return EXIT["interrupted"]
 
 
-def _validate(cfg, as_json: bool) -> int:
+def _validate(cfg, as_json: bool, device: str | None = None) -> int:
     from .config.derived import derive, estimate_cost
+    from .core.resources import check_resources, describe
     from .geometry.scene import build_scene
+    from .run import resolve_device
 
     d = derive(cfg)
+    dev = resolve_device(device)
+    memory = check_resources(cfg, d, dev)  # before the scene is built
     sc = build_scene(cfg, d.b)
     cost = estimate_cost(cfg, d, len(sc.types))
     info = {"name": cfg.name, "dim": cfg.dim, "particles_fluid": sc.n_fluid, "particles_boundary": sc.n_boundary,
-            **d.as_dict(), **cost}
+            **d.as_dict(), **cost, "memory": memory.as_dict()}
     rows = [
         ("case", f"{cfg.name} ({cfg.case}, {cfg.dim}D)"),
         ("particles", f"{sc.n_fluid} fluid + {sc.n_boundary} boundary = {len(sc.types)}"),
@@ -140,6 +146,7 @@ def _validate(cfg, as_json: bool) -> int:
         ("steps (estimate)", f"{cost['steps_estimate']} for tmax = {cfg.tmax} s"),
         ("particle-steps", f"{cost['particle_steps_estimate']:.3e}"),
         ("wall time (estimate)", ", ".join(f"{k} ~{_fmt_s(v)}" for k, v in cost["wall_time_estimate_s"].items())),
+        (f"memory on {dev.alias}", describe(memory, dev)),
     ]
     from .config.derived import physics_warnings
 

@@ -26,6 +26,7 @@ import yaml
 from .cases import make_case
 from .config.derived import derive, estimate_cost, physics_warnings
 from .config.loader import load_config
+from .core.resources import check_resources
 from .config.schema import Config
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
@@ -193,6 +194,7 @@ class Simulation:
         self.device = resolve_device(device) if not isinstance(device, wp.Device) else device
         self.quiet = quiet
         self.derived = derive(cfg)
+        check_resources(cfg, self.derived, self.device)  # before the scene is built: refused, not swapped or killed
         self.scene = build_scene(cfg, self.derived.b)
         self.case = make_case(cfg, self.derived, self.scene)
         self.solver: Solver | None = None
