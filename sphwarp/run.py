@@ -26,8 +26,8 @@ import yaml
 from .cases import make_case
 from .config.derived import derive, estimate_cost, physics_warnings
 from .config.loader import load_config
-from .core.resources import check_resources
 from .config.schema import Config
+from .core.resources import check_resources
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
 from .io.checkpoint import CheckpointError, check_resumable, checkpoint_digest, read_checkpoint, write_checkpoint

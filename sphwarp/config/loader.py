@@ -81,13 +81,16 @@ def load_yaml_unique(text: str, origin: str = "config") -> Any:
         node = loader.get_single_node()
         if node is None:
             return None
-        _check_unique_keys(node, "", origin)
+        _check_unique_keys(node, "", origin, set())
         return loader.construct_document(node)
     finally:
         loader.dispose()
 
 
-def _check_unique_keys(node, path: str, origin: str) -> None:
+def _check_unique_keys(node, path: str, origin: str, seen_nodes: set) -> None:
+    if id(node) in seen_nodes:  # an alias of a node already checked (or a recursive anchor)
+        return
+    seen_nodes.add(id(node))
     if isinstance(node, yaml.MappingNode):
         seen: dict = {}
         for key_node, value_node in node.value:
@@ -98,10 +101,10 @@ def _check_unique_keys(node, path: str, origin: str) -> None:
                     raise ConfigError(f"{origin}: {dotted}: given twice (lines {seen[key] + 1} and "
                                       f"{key_node.start_mark.line + 1}); YAML would keep only the last; remove one")
                 seen[key] = key_node.start_mark.line
-            _check_unique_keys(value_node, f"{path}.{key}" if path else str(key), origin)
+            _check_unique_keys(value_node, f"{path}.{key}" if path else str(key), origin, seen_nodes)
     elif isinstance(node, yaml.SequenceNode):
         for k, item in enumerate(node.value):
-            _check_unique_keys(item, f"{path}[{k}]", origin)
+            _check_unique_keys(item, f"{path}[{k}]", origin, seen_nodes)
 
 
 def validate(raw: Mapping[str, Any], origin: str = "config", overridden: Sequence[str] = ()) -> Config:
