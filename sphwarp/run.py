@@ -30,6 +30,7 @@ from .cases import make_case
 from .config.loader import load_config
 from .config.schema import Config
 from .core.derived import derive, estimate_cost, physics_warnings
+from .core.resources import check_resources
 from .device import resolve_device
 from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
@@ -95,6 +96,7 @@ class Simulation:
         self.device = resolve_device(device) if not isinstance(device, wp.Device) else device
         self.quiet = quiet
         self.derived = derive(cfg)
+        check_resources(cfg, self.derived, self.device)  # before the scene is built: refused, not swapped or killed
         self.scene = build_scene(cfg, derived=self.derived)
         self.case = make_case(cfg, self.derived, self.scene)
         self.solver: Solver | None = None
