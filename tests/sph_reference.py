@@ -1,4 +1,4 @@
-"""A brute-force NumPy implementation of the interaction stage (DESIGN.md §2), for tests.
+"""A brute-force NumPy implementation of the interaction stage (docs/physics.md), for tests.
 
 Written from the formulas, independently of sphwarp (nothing of it is imported, the smoothing kernels
 included): O(n^2) pairs, float64."""
@@ -10,7 +10,7 @@ import numpy as np
 
 def _sigma(kind, dim, h):
     """Kernel normalisation: cubic spline 10/(7 pi h^2) in 2D, 1/(pi h^3) in 3D (Monaghan & Lattanzio 1985);
-    Wendland C2 7/(4 pi h^2) in 2D, 21/(16 pi h^3) in 3D (DESIGN.md §2)."""
+    Wendland C2 7/(4 pi h^2) in 2D, 21/(16 pi h^3) in 3D (docs/physics.md)."""
     if kind == "cubic":
         return 10.0 / (7.0 * math.pi * h * h) if dim == 2 else 1.0 / (math.pi * h**3)
     if kind == "wendland":

@@ -9,7 +9,7 @@ from sph_reference import kernel_dwdr as ref_kernel_dwdr, kernel_w as ref_kernel
 from sphwarp.kernels.smoothing import KERNELS, kernel_dwdr_numpy, kernel_funcs, kernel_sigma, kernel_w_numpy
 from sphwarp.kernels.terms import tensile_coefficient, tensile_monaghan2000
 
-# Normalisation sigma at h = 1 (DESIGN.md §2); sigma(h) = SIGMA_H1 / h^dim.
+# Normalisation sigma at h = 1 (docs/physics.md); sigma(h) = SIGMA_H1 / h^dim.
 SIGMA_H1 = {
     ("cubic", 2): 0.4547284088339867,     # 10 / (7 pi)
     ("cubic", 3): 0.3183098861837907,     # 1 / pi

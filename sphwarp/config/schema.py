@@ -43,7 +43,7 @@ class _Strict(BaseModel):
 
 
 class Physics(_Strict):
-    """Physical and numerical SPH parameters (DESIGN.md §2, paper §3)."""
+    """Physical and numerical SPH parameters (docs/physics.md, paper §3)."""
 
     kernel: Literal["cubic", "wendland"] = Field(
         "wendland", description="smoothing kernel: Wendland C2 (Wendland 1995; DualSPHysics's default too) or the "
@@ -88,7 +88,7 @@ class Physics(_Strict):
     )
     formulation: Literal["sphwarp", "dualsphysics"] = Field(
         "sphwarp",
-        description="pair terms and step: sphwarp (DESIGN.md: P_a/rho_a^2 + P_b/rho_b^2, local sound speeds, Eq. 17 "
+        description="pair terms and step: sphwarp (docs/physics.md: P_a/rho_a^2 + P_b/rho_b^2, local sound speeds, Eq. 17 "
                     "as printed) or dualsphysics (DualSPHysics 5.4's choices, each listed in docs/formulations.md)",
     )
     dualsphysics_terms: Optional[list[Literal[

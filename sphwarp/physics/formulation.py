@@ -1,6 +1,6 @@
 """The two formulations of the pair terms and the step: sphwarp's and DualSPHysics 5.4's.
 
-`physics.formulation: sphwarp` is the textbook form of DESIGN.md §2 (paper Eq. 7-17); `dualsphysics` takes
+`physics.formulation: sphwarp` is the textbook form of docs/physics.md (paper Eq. 7-17); `dualsphysics` takes
 every choice below the way DualSPHysics 5.4 makes it (read from its public source: JSphGpu_ker.cu
 KerInteractionForcesFluid/Bound, JSphGpuSimple_ker.cu KerComputeStepSymplecticPre/Cor, JSphGpu.cpp DtVariable,
 JSphGpuSingle.cpp ComputeStep_Sym, FunSphKernel.h GetKernelCubic_Tensil, JSph.cpp constants).
