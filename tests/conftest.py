@@ -7,8 +7,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+TESTS = Path(__file__).resolve().parent
+for path in (ROOT, TESTS):  # the packages of this checkout; the shared helpers (helpers.py, reference/)
+    if str(path) not in sys.path:
+        sys.path.insert(0, str(path))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 
@@ -40,43 +42,4 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 
-def sphwarp_cli(capsys, *argv) -> tuple[int, str]:
-    """`python -m sphwarp ARGV` in this process: exit code and stderr + stdout."""
-    import sphwarp.cli
-
-    code = sphwarp.cli.main([str(a) for a in argv])
-    out = capsys.readouterr()
-    return code, out.err + out.out
-
-
-def one_error_line(text: str) -> str:
-    """The single `error: ...` line of a CLI's output (and no traceback)."""
-    assert "Traceback" not in text, text
-    lines = [line for line in text.splitlines() if line.startswith("error:")]
-    assert len(lines) == 1, text
-    return lines[0]
-
-
-def base_tank(**over):
-    """A small 2D tank config dict used by several tests (0.4 m x 0.2 m of water, dp = 0.02 m)."""
-    cfg = {
-        "name": "test_tank", "dim": 2, "dp": 0.02, "tmax": 0.05,
-        "domain": {"min": [-0.1, -0.1], "max": [0.5, 0.5]},
-        "fluid": [{"min": [0.0, 0.0], "max": [0.4, 0.2]}],
-        "boundaries": [{"type": "tank", "min": [0.0, 0.0], "max": [0.4, 0.4], "layers": 3}],
-        "output": {"frame_interval": 0.0, "plot": False, "progress": False},
-    }
-    cfg.update(over)
-    return cfg
-
-
-def assign_state(solver, x, v, rho, code):
-    """Overwrite a solver's particle state (scene order, host arrays): positions (float64 and their float32
-    copy), velocity, density and type code."""
-    import numpy as np
-    import warp as wp
-
-    s = solver.state
-    for arr, val in ((s.x, x), (s.xf, np.asarray(x, dtype=np.float32)), (s.v, v), (s.rho, rho),
-                     (s.code, np.asarray(code, dtype=np.int32))):
-        arr.assign(wp.array(val, dtype=arr.dtype, device=arr.device))
+from helpers import assign_state, base_tank, one_error_line, sphwarp_cli  # noqa: E402,F401  (`from conftest import ...` still works)

@@ -1,4 +1,4 @@
-"""A restarted run against the run that never stopped, on any device (the CPU case is tests/test_restart.py).
+"""A restarted run against the run that never stopped, on any device (the CPU case is tests/sphwarp/test_restart.py).
 
 Runs `configs/flume/quick.yaml` (or `--config`) straight to `--tmax`, and again to tmax/2 then resumed to
 tmax from its checkpoint, and prints for each state array whether the two final states are bitwise

@@ -1,7 +1,7 @@
 # calib on real SPH runs, CPU-sized: the tiny flume of tiny_flume_base.yaml, 5-25 s a run on one CPU
 # core (about 1e3-2e3 particles, 1e3-4e3 steps), the whole calibration about 5 minutes.
 #   python -m calib run configs/calib/tiny_flume.yaml --out runs/calib-tiny
-# tests/test_calib_sphwarp.py runs it with fewer designs. The bounds are Table 1's narrowed to the
+# tests/calib/test_calib_sphwarp.py runs it with fewer designs. The bounds are Table 1's narrowed to the
 # cheap, stable corner of the space (coarse H/dp, low coefsound, high CFL).
 evaluator: calib.evaluate:sphwarp_flume
 base_config: tiny_flume_base.yaml

@@ -33,7 +33,7 @@ L 2 m, d 1.2 m; F_S at t_bar 19.1 s over x in [2.0, 13.0] m, F_T at x_bar 5 m ov
     amplitude/piston  0.303   0.191
     height/piston     0.152   0.095
     rms/fitted        0.173   0.013   (height/fitted 0.061 / 0.0045)
-(tests/test_objectives.py computes these independently). The paper's results, F_S 0.184–0.211 and F_T
+(tests/sphwarp/test_objectives.py computes these independently). The paper's results, F_S 0.184–0.211 and F_T
 0.095–0.127 (Table 2), lie below the rms and amplitude floors, which a perfect wave could not beat, and just
 above height's, as an SPH wave close to the third-order one would score. The paper's F_S / F_T ratio,
 1.7–1.9, is near the perfect wave's under the piston phase (1.6: a phase drift that grows along the profile),

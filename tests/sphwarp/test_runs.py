@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import ROOT, base_tank
+from helpers import ROOT, base_tank
 from sphwarp.api import Simulation, load_config, run_case
 
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from sph_reference import kernel_dwdr as ref_kernel_dwdr, kernel_w as ref_kernel_w
+from reference.sph_reference import kernel_dwdr as ref_kernel_dwdr, kernel_w as ref_kernel_w
 from sphwarp.kernels.smoothing import KERNELS, kernel_dwdr_numpy, kernel_funcs, kernel_sigma, kernel_w_numpy
 from sphwarp.kernels.terms import tensile_coefficient, tensile_monaghan2000
 
@@ -73,7 +73,7 @@ def test_sigma_hand_values(kind, dim):
 def test_numpy_hand_values(kind, dim):
     """NumPy W and dW/dr at q = 0, 0.5, 1, 1.5, 1.99, 2 equal the hand values (float64: rtol 1e-10, the
     cancellation in 2 - q at q = 1.99 costs ~1e-14); zero at and beyond 2h. So do the test reference's own
-    closed forms (tests/sph_reference.py), which the interaction test relies on."""
+    closed forms (tests/reference/sph_reference.py), which the interaction test relies on."""
     h = 0.37
     q, w, dw, _ = _hand(kind, dim, h)
     np.testing.assert_allclose(kernel_w_numpy(kind, dim, q * h, h), w, rtol=1e-10, atol=0)
@@ -176,7 +176,7 @@ def test_tensile_hand_values(device):
 def test_model_w_deltap(kind, dim):
     """The parameter 1 / W(Delta p) the pair loop uses is the hand value 1 / (sigma * W_DELTAP_SHAPE) with
     Delta p = h / 1.5 (DualSPHysics's deltap = 1/1.5 in units of h), float32: rtol 1e-6."""
-    from conftest import base_tank
+    from helpers import base_tank
     from sphwarp.api import build_scene, derive, load_config
     from sphwarp.core.model import Model
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from conftest import ROOT, base_tank
+from helpers import ROOT, base_tank
 from sphwarp.api import build_scene, derive, load_config, run_case
 from sphwarp.solver import Solver
 

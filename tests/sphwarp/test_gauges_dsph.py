@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from conftest import ROOT, base_tank
+from helpers import ROOT, base_tank
 from sphwarp.api import build_scene, derive, load_config
 from sphwarp.config.loader import ConfigError
 from sphwarp.core.codes import CODE_FLUID

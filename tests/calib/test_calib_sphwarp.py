@@ -14,7 +14,7 @@ from calib.config import load_config, parse_config
 from calib.evaluate import EvaluatorSpec, evaluate_design, sphwarp_config, sphwarp_overrides, sphwarp_run_settings
 from calib.results import best_config
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 TINY = REPO / "configs" / "calib" / "tiny_flume.yaml"
 
 

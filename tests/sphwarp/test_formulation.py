@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from conftest import assign_state, base_tank
+from helpers import assign_state, base_tank
 from sphwarp.api import build_scene, derive, load_config
 from sphwarp.core.codes import CODE_EXCLUDED, CODE_FLUID
 from sphwarp.physics.formulation import DUALSPHYSICS_TERMS, Formulation

@@ -25,7 +25,7 @@ from sphwarp.io.checkpoint import FILENAME, CheckpointError, config_changes, rea
 from sphwarp.run import Simulation, run_case
 from sphwarp.solver import Solver
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FLUME = ROOT / "configs" / "flume" / "quick.yaml"
 # coarse quick flume: 2.2 k particles, ~1200 steps per simulated second; gauges, height gauges, a profile
 # and frames all on, so every observer's state crosses the restart

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import ROOT, base_tank
-from conftest import one_error_line as _one_error_line
-from conftest import sphwarp_cli as _sphwarp
+from helpers import ROOT, base_tank
+from helpers import one_error_line as _one_error_line
+from helpers import sphwarp_cli as _sphwarp
 from sphwarp.api import ConfigError, build_scene, derive, load_config
 from sphwarp.core.resources import (ResourceError, check_resources, device_bytes_per_particle, estimate_memory,
                                     estimate_particles)

@@ -286,7 +286,7 @@ def test_hdf5_interrupted_flush_is_rewritten(tmp_path, monkeypatch):
 def test_import_is_light():
     heavy = ("matplotlib", "pyvista", "vtk", "warp")
     code = f"import sys, sphwarp.io; print(sorted(m for m in {heavy!r} if m in sys.modules))"
-    repo_root = Path(__file__).resolve().parents[1]
+    repo_root = Path(__file__).resolve().parents[2]
     result = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=repo_root
     )

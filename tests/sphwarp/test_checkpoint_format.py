@@ -1,7 +1,7 @@
 """The checkpoint file (`sphwarp.io.checkpoint`) is data only: an .npz of arrays plus a JSON header and a
 SHA-256, read back exactly (types and bits), and never executed. A damaged, truncated, foreign, newer or
 old-format (pickle) file is refused with one line saying what it is and what to do; the CLI prints that line
-(no traceback) and leaves the run folder as it was. Resume semantics themselves: tests/test_restart.py."""
+(no traceback) and leaves the run folder as it was. Resume semantics themselves: tests/sphwarp/test_restart.py."""
 
 import json
 import math
@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from calib.results import read_config
-from conftest import base_tank, one_error_line, sphwarp_cli
+from helpers import base_tank, one_error_line, sphwarp_cli
 from sphwarp.io.checkpoint import FILENAME, OLD_FILENAME, CheckpointError, read_checkpoint, write_checkpoint
 from sphwarp.run import run_case
 

@@ -20,9 +20,9 @@ import yaml
 import sphwarp.io.lock as lock_module
 from calib.archive import design_key
 from calib.problem import RealDesigns
-from conftest import ROOT, base_tank
-from conftest import one_error_line as _error_line
-from conftest import sphwarp_cli as _cli
+from helpers import ROOT, base_tank
+from helpers import one_error_line as _error_line
+from helpers import sphwarp_cli as _cli
 from sphwarp.io.lock import FolderLock, FolderLocked, LockHolder, lock_status
 from sphwarp.io.run_folder import (LOCK_FILE, MANIFEST_FILE, RunFolder, RunFolderError, RunFolderWarning,
                                    forbidden_reason, summary_status)

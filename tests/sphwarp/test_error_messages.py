@@ -20,9 +20,9 @@ import sphwarp.run
 from calib.config import ConfigError as CalibConfigError
 from calib.config import load_config as load_calib_config
 from calib.config import parse_config
-from conftest import ROOT, base_tank
-from conftest import one_error_line as _one_error_line
-from conftest import sphwarp_cli as _sphwarp
+from helpers import ROOT, base_tank
+from helpers import one_error_line as _one_error_line
+from helpers import sphwarp_cli as _sphwarp
 from sphwarp.api import ConfigError, build_scene, derive, load_config, run_case
 from sphwarp.cases.flume import FlumeCase
 from sphwarp.advice import next_step
@@ -299,21 +299,18 @@ def test_flume_objective_reasons_say_what_to_change():
     assert "run longer (tmax) or set an earlier objectives.t_bar" in why_s
 
 
-def test_notebooks_say_how_to_install_pyvista(monkeypatch):
-    """Each notebook cell that needs pyvista (an optional package) says how to install it when it is absent."""
+def test_notebooks_say_how_to_install_pyvista(monkeypatch, tmp_path):
+    """The notebooks read frames through sphwarp.notebook, which says how to install pyvista (an optional
+    package) when it is absent; no notebook imports pyvista itself."""
     nbformat = pytest.importorskip("nbformat")
-    guard = re.compile(r"try:\n    import pyvista as pv\nexcept ImportError:.*?from None", re.DOTALL)
+    from sphwarp import notebook
+
     monkeypatch.setitem(sys.modules, "pyvista", None)  # import pyvista now raises ImportError
-    seen = 0
+    with pytest.raises(ImportError, match=r"pip install -e '\.\[vtk\]'"):
+        notebook.read_frame(tmp_path / "particles_00000.vtp")
     for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
         for cell in nbformat.read(path, as_version=4).cells:
-            if cell.cell_type == "code" and "import pyvista" in cell.source:
-                match = guard.search(cell.source)
-                assert match, f"{path.name}: pyvista imported without the install hint"
-                with pytest.raises(ImportError, match=r"pip install -e '\.\[vtk\]'"):
-                    exec(match.group(0), {})  # noqa: S102 - the notebook's own guard
-                seen += 1
-    assert seen >= 2
+            assert "import pyvista" not in cell.source, f"{path.name}: imports pyvista without the install hint"
 
 
 # --------------------------------------------------------------------------------------------------

@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 
 from sphwarp.api import Solver, build_scene, derive, load_config
 
-from conftest import ROOT
+from helpers import ROOT
 
 TABLE3 = {"physics.coefh": 1.8, "physics.coefsound": 15.8, "physics.alpha": 3.54e-3, "physics.cfl": 0.176,
           "physics.density_diffusion": "none"}

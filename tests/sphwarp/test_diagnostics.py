@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from conftest import base_tank
+from helpers import base_tank
 from sphwarp.api import build_scene, derive, load_config
 from sphwarp.core.codes import CODE_EXCLUDED
 from sphwarp.solver import Solver

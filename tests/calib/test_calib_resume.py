@@ -17,7 +17,7 @@ from calib.archive import design_key, read_archive
 from calib.config import parse_config
 from calib.workflow import calibrate
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CONFIG = {
     "evaluator": "test_calib_resume:logged",
     "phase1": {"population": 10, "generations": 6},

@@ -9,7 +9,7 @@ import pytest
 from calib.config import ConfigError, load_config, parse_config
 from calib.space import TABLE1_BOUNDS
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 ANALYTIC = {"evaluator": "calib.analytic:pareto5"}
 
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from conftest import ROOT
+from helpers import ROOT
 from sphwarp.api import derive, load_config
 from sphwarp.cases.flume import PAPER_CONVENTION, FlumeCase
 from sphwarp.config.loader import ConfigError

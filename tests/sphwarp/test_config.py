@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import ROOT, base_tank
+from helpers import ROOT, base_tank
 from sphwarp.core.derived import derive
 from sphwarp.config.loader import ConfigError, load_config
 

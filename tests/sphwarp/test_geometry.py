@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import base_tank
+from helpers import base_tank
 from sphwarp.api import build_scene, derive, load_config, run_case
 from sphwarp.geometry.lattice import lattice_box, points_in_polygon, polygon_layers, tank_walls
 from sphwarp.kernels.eos import pressure_tait_numpy

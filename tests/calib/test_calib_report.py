@@ -14,7 +14,7 @@ from calib.evaluate import Evaluation
 from calib.report import format_summary, write_report
 from calib.workflow import calibrate
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
