@@ -48,7 +48,7 @@ def test_resume_after_kill_runs_no_finished_design_again(tmp_path):
     log, out = tmp_path / "calls.log", tmp_path / "out"
     config = tmp_path / "calib.yaml"
     config.write_text(yaml.safe_dump({**CONFIG, "evaluator_options": {"log": str(log), "delay_s": 0.03}}))
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO / "tests"), str(REPO)])}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parent), str(REPO)])}
     command = [sys.executable, "-m", "calib", "run", str(config), "--out", str(out)]
     process = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 60
