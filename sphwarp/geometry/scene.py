@@ -136,7 +136,10 @@ def _assemble(cfg, b_tait, support, fluid_blocks, fixed, moving, motions, polys)
     if len(bound_all):
         from scipy.spatial import cKDTree
 
-        dist, _ = cKDTree(bound_all).query(fluid, k=1)
+        # bounded: only a fluid particle closer than 0.75 dp to a boundary is dropped, and the nearest
+        # boundary particle farther away (inf beyond the bound) need not be found; the same particles as
+        # an unbounded query, in a fraction of the time for a large scene
+        dist, _ = cKDTree(bound_all).query(fluid, k=1, distance_upper_bound=0.75 * dp)
         keep &= dist >= 0.75 * dp
     fluid, top = fluid[keep], top[keep]
     if len(fluid) == 0:
