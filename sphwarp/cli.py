@@ -1,7 +1,8 @@
 """Command line: `python -m sphwarp run | validate | status | info | reference`.
 
-Exit codes: 0 completed; 2 bad input (config, flags, device, run folder); 3 unstable; 1 failed; 130 interrupted
-(Ctrl-C), 143 interrupted by SIGTERM.
+Exit codes: 0 completed; 2 bad input (config, flags, device, run folder, a damaged file to resume) or a run
+folder that could not be written (full disk, read-only); 3 unstable; 1 failed; 130 interrupted (Ctrl-C), 143
+interrupted by SIGTERM.
 """
 
 from __future__ import annotations
@@ -214,8 +215,12 @@ def _run(cfg, args) -> int:
     except FolderLocked as exc:  # another run took the folder after the first check
         raise _UsageError(str(exc)) from None
     except OSError as exc:
-        raise _UsageError(f"--out {out}: cannot write the run folder ({exc}); check its permissions and free "
-                          "space, or choose another --out") from None
+        from .io.resume_files import write_failure
+
+        where = f"{out / Path(exc.filename).name}" if exc.filename else f"--out {out}"
+        why = write_failure(exc) or "cannot write the run folder"
+        raise _UsageError(f"{where}: {why} ({exc.strerror or exc}); free some space or make the folder writable, "
+                          "or choose another --out") from None
     line = (f"{s['status']}: {s['steps']} steps, t = {s['sim_time']:.4g} s, wall {s['wall_time_s']:.1f} s, "
             f"{s['throughput_particle_steps_per_s']:.3g} particle-steps/s")
     if s["reason"]:
@@ -230,6 +235,8 @@ def _run(cfg, args) -> int:
         print(f"warning: no plot ({s['plot_error']}); the run's data are intact; --set output.plot=false "
               "skips the plot", file=sys.stderr)
     print(f"output: {out}/ (particles.pvd for ParaView, run.h5, summary.json)")
+    if s.get("write_error"):  # a full disk or a read-only folder: the environment, not the run, failed
+        return 2
     return EXIT_SIGTERM if s.get("stopped_by_signal") == "SIGTERM" else EXIT[s["status"]]
 
 

@@ -16,6 +16,7 @@ import math
 import os
 import signal
 import time
+import uuid
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +37,7 @@ from .geometry.scene import build_scene
 from .io.checkpoint import FILENAME as CHECKPOINT_FILE
 from .io.checkpoint import CheckpointError, check_resumable, checkpoint_digest, read_checkpoint, write_checkpoint
 from .io.json_strict import write_json
+from .io.resume_files import check_run_files, write_failure
 from .io.run_folder import RunFolder, RunFolderWarning, clear_run_folder, git_revision  # noqa: F401 (clear_run_folder: API)
 from .observers import Checkpoints, Diagnostics, Frames, Observer, View, next_multiple, progress_display
 from .solver import Solver
@@ -90,9 +92,13 @@ class Simulation:
         self.folder = RunFolder(self.out, "resume" if resume else "overwrite" if overwrite else "new")
         self.folder.check()  # the refusals that need no work first
         self.checkpoint = None
+        self.resume_notes: list[str] = []
         if resume:  # before any work: a checkpoint that does not fit is refused with the folder untouched
             self.checkpoint = read_checkpoint(self.out)
             check_resumable(self.checkpoint, cfg.model_dump(), self.out)
+            self.resume_notes = self._check_files()  # every file it continues: rows, run id, frames
+        # the run's identity, in run.h5 and the checkpoint: a resume refuses the run.h5 of another run
+        self.run_id = (self.checkpoint or {}).get("run_id") or uuid.uuid4().hex
         self.device = resolve_device(device) if not isinstance(device, wp.Device) else device
         self.quiet = quiet
         self.derived = derive(cfg)
@@ -104,6 +110,12 @@ class Simulation:
         self._h5 = self._series = None
         self._observers: list[Observer] = []
 
+    def _check_files(self) -> list[str]:
+        """Refuse (CheckpointError naming the file) a run.h5 or frame that is not what the checkpoint recorded;
+        lines on the derived files that will be rewritten."""
+        out = self.cfg.output
+        return check_run_files(self.out, self.checkpoint, hdf5=out.hdf5, frames=out.vtk and out.frame_interval > 0)
+
     # ------------------------------------------------------------------------------------------
     def run(self) -> dict:
         """Run into the folder, holding its lock throughout; returns the summary (also in summary.json).
@@ -113,9 +125,12 @@ class Simulation:
             for message in self.folder.open():  # the lock, then the checks again under it
                 warnings.warn(message, RunFolderWarning, stacklevel=2)
             try:
-                if self.checkpoint is not None and checkpoint_digest(self.out) != self.checkpoint["sha256"]:
-                    raise CheckpointError(f"{self.out / CHECKPOINT_FILE}: changed since it was read (another run "
-                                          "wrote it meanwhile); start the resume again")
+                if self.checkpoint is not None:
+                    if checkpoint_digest(self.out) != self.checkpoint["sha256"]:
+                        raise CheckpointError(f"{self.out / CHECKPOINT_FILE}: changed since it was read (another "
+                                              "run wrote it meanwhile); start the resume again")
+                    for message in self._check_files():  # again under the lock
+                        warnings.warn(message, RunFolderWarning, stacklevel=2)
                 return self._run(signals)
             finally:
                 self.folder.close()
@@ -127,6 +142,13 @@ class Simulation:
         try:
             self._build_observers()
             status, reason = self._advance(signals)
+        except OSError as exc:
+            if write_failure(exc) is None:
+                status, reason = "failed", f"{type(exc).__name__}: {exc}"
+            else:  # a full disk, a folder made read-only: stop where it got to, keep the last checkpoint
+                status, reason = "failed", self._write_failed(exc)
+            if os.environ.get("SPHWARP_DEBUG"):
+                raise
         except KeyboardInterrupt as exc:
             signum = exc.signum if isinstance(exc, Stopped) else signal.SIGINT
             status, reason = "interrupted", STOP_SIGNALS[signum]
@@ -140,6 +162,22 @@ class Simulation:
             signals.deferred = True  # from here on a signal waits: the checkpoint and summary get written
         return self._finish(status, reason, signals)
 
+    def _write_failed(self, exc: OSError) -> str:
+        """The reason of a run stopped by a write that failed (`summary["write_error"]`): the file, what
+        happened, where the run got to, and the checkpoint a resume goes on from."""
+        what = write_failure(exc)
+        name = Path(exc.filename).name if exc.filename else "its output"
+        t, steps, _ = self.solver.clock() if self.solver is not None else (0.0, 0, 0.0)
+        self.summary["write_error"] = {"file": name, "error": str(exc), "time": t, "steps": steps}
+        ck = self.summary.get("checkpoint")
+        fix = "free some space" if what == "the disk is full" else "make the folder writable"
+        if ck:
+            then = (f"the last checkpoint (t = {ck['time']:.4g} s) is kept: {fix}, then --resume goes on from it "
+                    "(the rows and frames after it are written again)")
+        else:
+            then = f"no checkpoint was written yet: {fix}, then start again with --overwrite"
+        return f"{what}: writing {name} failed at t = {t:.4g} s (step {steps}); {then}"
+
     # -- stage 1: outputs ----------------------------------------------------------------------
     def _open_outputs(self) -> None:
         """The resolved config, the summary of a run started (status "running"), run.h5 and the particle series."""
@@ -152,15 +190,22 @@ class Simulation:
             from .io import RunFile
 
             folder.record("run.h5")
+            continued = ck is not None and (self.out / "run.h5").is_file()  # else the first segment wrote none
             self._h5 = RunFile(self.out / "run.h5", attrs={"name": cfg.name, "config": cfg.model_dump(),
                                                            "warp_version": wp.__version__, "device": str(self.device),
-                                                           "git_revision": self.summary["git_revision"] or ""},
-                               resume_rows=ck["h5_rows"] if ck is not None else None)
+                                                           "git_revision": self.summary["git_revision"] or "",
+                                                           "run_id": self.run_id},
+                               resume_rows=ck["h5_rows"] if continued else None)
         if cfg.output.vtk and cfg.output.frame_interval > 0:
             from .io import ParticleSeries
 
             self._series = ParticleSeries(self.out, frames=ck["frames"] if ck is not None else (),
                                           on_file=lambda path: folder.record(path.name))
+            if ck is not None and ck["frames"]:
+                folder.record(self._series.pvd_path.name)
+                self._series.write_collection()  # the checkpoint's frames: a later frame of the segment is dropped
+        for message in self.resume_notes:
+            warnings.warn(message, RunFolderWarning, stacklevel=4)
 
     def _initial_summary(self) -> dict[str, Any]:
         cfg, d, sc, ck = self.cfg, self.derived, self.scene, self.checkpoint
@@ -174,6 +219,7 @@ class Simulation:
         }
         if ck is not None:  # every restart of this run: where it went on from
             summary["resumed_from"] = [*ck["resumed_from"], {"time": ck["solver"]["time"], "steps": ck["solver"]["steps"]}]
+            summary["checkpoint"] = {"file": CHECKPOINT_FILE, "time": ck["solver"]["time"]}
         return summary
 
     # -- stage 2: solver and observers ---------------------------------------------------------
@@ -209,6 +255,9 @@ class Simulation:
             "case": self.case.state_dict(),
             "h5_rows": self._h5.row_counts() if self._h5 is not None else {},  # flushes first
             "frames": [(ft, p.name) for ft, p in self._series.frames] if self._series is not None else [],
+            "frame_sizes": {p.name: p.stat().st_size for _, p in self._series.frames} if self._series is not None
+            else {},
+            "run_id": self.run_id,
             "wall_time_s": wall, "wall_time_split_s": split,
         })
         self.summary["checkpoint"] = {"file": CHECKPOINT_FILE, "time": t_now}
@@ -316,7 +365,13 @@ class Simulation:
         wall = self._clock.elapsed()
         reason = self._record_final_state(status, reason)
         if self._h5 is not None:
-            self._h5.close()
+            try:
+                self._h5.close()
+            except OSError as exc:  # the last rows: lost with the write that failed (a resume writes them again)
+                if write_failure(exc) is None:
+                    raise
+                if "write_error" not in self.summary:
+                    status, reason = "failed", self._write_failed(exc)
         split = dict(self._clock.split)
         split["other"] = max(wall - sum(split.values()), 0.0)
         if self._clock.prior_split:  # a resumed run reports the whole run's wall time, every segment included
@@ -332,8 +387,14 @@ class Simulation:
             summary["metrics"] = {"error": f"{type(exc).__name__}: {exc}"}
             if os.environ.get("SPHWARP_DEBUG"):
                 raise
-        write_json(self.out / "summary.json", summary)
-        if self.cfg.output.plot:
+        try:
+            write_json(self.out / "summary.json", summary)
+        except OSError as exc:
+            if write_failure(exc) is None or "write_error" not in summary:
+                raise
+            summary["summary_error"] = f"summary.json not written: {exc}"  # the caller still gets the summary
+            return summary
+        if self.cfg.output.plot and "write_error" not in summary:
             self._plot(signals)
             write_json(self.out / "summary.json", summary)
         return summary
@@ -348,6 +409,11 @@ class Simulation:
             return reason
         try:
             t, steps, dt = self.solver.clock()
+            self.summary.update(steps=steps, sim_time=t)
+            if "write_error" in self.summary:  # the folder takes no more writes: where the run got to, no rows
+                excluded, dt_raised = self.solver.counters_host()
+                self.summary.update(particles_excluded=excluded, dt_raised_to_min=dt_raised)
+                return reason
             if status in ("completed", "interrupted") and self.cfg.output.checkpoint:
                 try:  # a completed run can be extended (a larger tmax), an interrupted one finished
                     self._write_checkpoint(t)

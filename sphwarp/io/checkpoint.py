@@ -4,8 +4,10 @@ A checkpoint (``checkpoint.npz`` in the run folder) holds the solver's device st
 order (positions float64 and float32, velocity, density, code, scene index; dt, time, step count,
 exclusion counters), the host state of the observers and the case (next event times, the gauge and
 diagnostics series kept for the metrics), how many rows each ``run.h5`` series had and which
-ParaView frames existed, and the resolved config. Restoring the slot order as it was makes the
-continuation step for step the computation of an uninterrupted run (bit for bit on the CPU; on CUDA
+ParaView frames existed (with their sizes), the run's id (also in ``run.h5``), and the resolved config;
+a resume checks those files against it first (:mod:`sphwarp.io.resume_files`). Restoring the slot
+order as it was makes the continuation step for step the computation of an uninterrupted run (bit
+for bit on the CPU; on CUDA
 up to the order of atomic additions, which no two runs share anyway).
 
 The format is data only, so that reading a checkpoint can never run code: an ``.npz`` (a zip of
@@ -16,9 +18,9 @@ the member ``checksum.sha256`` is the SHA-256 of the header and of every array m
 reading. A damaged, truncated, foreign or older (pickle) file is refused with one line saying what it
 is and what to do.
 
-It is written atomically (temporary file, fsync, ``os.replace``) after ``run.h5`` has been flushed, so
-a kill at any moment leaves the previous checkpoint or the new one, never half of one, and the file's
-series are at least as long as the checkpoint says (longer rows are cut on resume).
+It is written atomically (temporary file, fsync, ``os.replace``) after ``run.h5`` has been flushed and
+fsynced, so a kill at any moment leaves the previous checkpoint or the new one, never half of one, and
+the file's series are at least as long as the checkpoint says (longer rows are cut on resume).
 
 DualSPHysics's counterpart is a restart from a PART file (``-partbegin``); as there, the physics may
 not change across a restart, while the end time and the output may.
@@ -162,10 +164,28 @@ def write_checkpoint(folder: str | os.PathLike, payload: Mapping[str, Any]) -> P
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
+    except OSError as exc:  # e.g. a full disk: the previous checkpoint stays; the error names this one
+        tmp.unlink(missing_ok=True)
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+    _fsync_folder(path.parent)
     return path
+
+
+def _fsync_folder(folder: Path) -> None:
+    """Put the folder's entry of a replaced file on disk (where the system allows it)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
 
 
 def read_checkpoint(folder: str | os.PathLike) -> dict[str, Any]:

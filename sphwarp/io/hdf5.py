@@ -6,11 +6,13 @@ one row per time, shape (rows, *shape). These datasets are chunked with ``maxsha
 
 Crash safety: rows are buffered in memory and written by ``RunFile.flush``, which opens the file,
 appends and closes it; between flushes the file is closed and valid, so Ctrl-C, a kill or a crash
-loses at most the unflushed rows. Within a flush the datasets of a group are extended with ``time``
-last, so the length of ``time`` is the number of complete rows; a flush interrupted by an exception
-(Ctrl-C) leaves at most surplus rows, which ``read_group`` ignores, and keeps its rows buffered for
-the next flush to rewrite. (A hard kill in the milliseconds of a flush can still damage the file:
-HDF5 keeps no journal.)
+loses at most the unflushed rows. ``sync`` (a flush and an ``fsync``) is what a restart checkpoint
+takes its row counts from, so the rows a checkpoint counts are on disk before it is written. Within
+a flush the datasets of a group are extended with ``time`` last, so the length of ``time`` is the
+number of complete rows; a flush interrupted by an exception (Ctrl-C) leaves at most surplus rows,
+which ``read_group`` ignores, and keeps its rows buffered for the next flush to rewrite. (A hard
+kill in the milliseconds of a flush can still damage the file: HDF5 keeps no journal; a resume then
+refuses it, naming it.)
 
 The writer opens the file with HDF5 file locking off, so a reader that keeps the file open (a
 notebook, HDFView) cannot make a flush fail; such a reader sees new rows after reopening the file.
@@ -26,6 +28,8 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+
+from .resume_files import with_filename
 
 _CHUNK_BYTES = 1 << 20  # upper bound on the size of one chunk of a time-series dataset
 
@@ -110,8 +114,9 @@ class RunFile:
                 series = [name for name, ds in h5group.items()
                           if isinstance(ds, h5py.Dataset) and ds.maxshape and ds.maxshape[0] is None]
                 if keep > len(h5group["time"]):
-                    raise ValueError(f"{self.path}: group {group!r} has {len(h5group['time'])} rows, the "
-                                     f"checkpoint expects {keep}: the file is older than the checkpoint")
+                    raise ValueError(f"{self.path}: holds {len(h5group['time'])} rows of {group}, the checkpoint "
+                                     f"expects {keep}: the file was replaced or truncated; restore it or start "
+                                     "again with --overwrite")
                 for name in series:
                     if keep == 0:
                         del h5group[name]
@@ -123,8 +128,9 @@ class RunFile:
                     self._buffers[group] = (keep, [])
 
     def row_counts(self) -> dict[str, int]:
-        """Rows of each time-series group in the file after a flush (what ``resume_rows`` takes)."""
-        self.flush()
+        """Rows of each time-series group in the file after a flush and fsync (what ``resume_rows`` takes):
+        a checkpoint taking them finds them on disk."""
+        self.sync()
         return {group: start for group, (start, _) in self._buffers.items()}
 
     def _open(self, mode: str = "a") -> h5py.File:
@@ -165,6 +171,27 @@ class RunFile:
         pending = {group: buffer for group, buffer in self._buffers.items() if buffer[1]}
         if not pending:
             return
+        try:
+            self._flush(pending)
+        except OSError as exc:  # e.g. a full disk: the error names the file (h5py's do not)
+            raise with_filename(exc, self.path) from exc
+
+    def sync(self) -> None:
+        """Flush, then ask the operating system to put the file on disk (``fsync``), so that what the
+        file holds survives a crash of the machine as well as a kill of the run."""
+        self.flush()
+        try:
+            fd = os.open(self.path, os.O_RDONLY)
+        except OSError:
+            return
+        try:
+            os.fsync(fd)
+        except OSError:  # a file system without fsync: the flush is what there is
+            pass
+        finally:
+            os.close(fd)
+
+    def _flush(self, pending) -> None:
         with self._open() as file:
             for group, (start, rows) in pending.items():
                 h5group = file.require_group(group)

@@ -192,6 +192,10 @@ class RunFolder:
                                  "e.g. --out runs/NAME")
         if out.exists() and not out.is_dir():
             raise RunFolderError(f"--out {out}: is a file, not a folder; choose another --out")
+        if out.is_dir() and not os.access(out, os.W_OK | os.X_OK):
+            go_on = (" (copy it somewhere writable and --resume there)" if self.mode == "resume" else "")
+            raise RunFolderError(f"--out {out}: read-only (for this user, or a read-only file system); a run writes "
+                                 f"into its folder: make it writable (chmod u+w), or choose another --out{go_on}")
         state = inspect_folder(out)
         if state.live and not self.lock.held:
             raise FolderLocked(self.lock._busy(state.holder))

@@ -21,6 +21,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from .resume_files import with_filename
+
 _VTK_TYPE_NAMES = {
     np.dtype(np.int8): "Int8",
     np.dtype(np.uint8): "UInt8",
@@ -48,6 +50,9 @@ def _write_atomic(path: str | os.PathLike, chunks: Iterable[bytes | np.ndarray])
             for chunk in chunks:
                 file.write(chunk)
         os.replace(temp_path, path)
+    except OSError as exc:  # e.g. a full disk: named by the file meant, not the temporary one
+        temp_path.unlink(missing_ok=True)
+        raise with_filename(exc, path) from exc
     except BaseException:
         temp_path.unlink(missing_ok=True)
         raise
@@ -177,6 +182,11 @@ class ParticleSeries:
             self.on_file(self.pvd_path)
         path = write_vtp(path, points, point_data)
         self._frames.append((time, path))
+        self.write_collection()
+        return path
+
+    def write_collection(self) -> Path:
+        """(Re)write ``<name>.pvd`` listing the frames so far (a restart rewrites it from its frame list)."""
         datasets = "".join(
             f'    <DataSet timestep="{frame_time!r}" group="" part="0" file={quoteattr(frame_path.name)}/>\n'
             for frame_time, frame_path in self._frames
@@ -191,4 +201,4 @@ class ParticleSeries:
                 b"  </Collection>\n</VTKFile>\n",
             ],
         )
-        return path
+        return self.pvd_path
