@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 import scipy.spatial
 import yaml
-from conftest import base_tank
+from helpers import base_tank
 
 import sphwarp.io.hdf5 as hdf5_module
 from sphwarp.api import build_scene, derive, load_config
@@ -31,7 +31,7 @@ from sphwarp.io.checkpoint import CheckpointError, read_checkpoint
 from sphwarp.io.resume_files import check_run_files
 from sphwarp.run import run_case
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 # --- the scene build's fluid-boundary distance query ---------------------------------------------------------
