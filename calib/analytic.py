@@ -56,6 +56,11 @@ def pareto5_failing(params: dict[str, float], *, offset: float = 0.1, delay_s: f
     return result
 
 
+# Pure numpy, microseconds: evaluated in calib's own process unless the config sets runner.isolate: true.
+pareto5.in_process = True
+pareto5_failing.in_process = True
+
+
 def pareto_set_distance(x: np.ndarray) -> np.ndarray:
     """Distance in the unit cube from designs ``x`` (n, 5) to the Pareto set ``[a, b]`` of :func:`pareto5`."""
     u, a, b = SPACE.to_unit(x), SPACE.to_unit(PARETO_A), SPACE.to_unit(PARETO_B)

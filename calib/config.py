@@ -131,6 +131,24 @@ class VerifyCase(_Strict):
     _path = field_validator("base_config")(_resolve_path)
 
 
+class RunnerSettings(_Strict):
+    """How each real evaluation runs (the same on a Dask worker as in serial mode)."""
+
+    isolate: bool | None = Field(
+        None,
+        description="true: each evaluation in a child process of its own, so that a segfault, a hang, sys.exit or "
+        "an out-of-memory kill fails that design instead of stopping calib; false: in calib's process (fast, for "
+        "cheap evaluators); null: true, unless the evaluator declares in_process = True (calib.analytic's do) "
+        "and no eval_timeout is set",
+    )
+    eval_timeout: float | None = Field(
+        None,
+        gt=0.0,
+        description="seconds one evaluation may take (wall clock, start of its process included); a design that "
+        "runs past it is stopped and recorded as failed with reason 'timed out'; null: no limit. Needs isolation",
+    )
+
+
 class ReportSettings(_Strict):
     resolution: str | None = Field(None, description="parameter for Figs. 8-9 (default: H_dp, else the first)")
 
@@ -154,6 +172,7 @@ class CalibConfig(_Strict):
     sensitivity: SensitivitySettings = Field(default_factory=SensitivitySettings)
     verify: list[VerifyCase] = Field(default_factory=list)
     report: ReportSettings = Field(default_factory=ReportSettings)
+    runner: RunnerSettings = Field(default_factory=RunnerSettings)
 
     _path = field_validator("base_config")(_resolve_path)
 
@@ -189,6 +208,11 @@ class CalibConfig(_Strict):
             raise ValueError(
                 f"base_config: required by the evaluator {self.evaluator}; add base_config: a sphwarp case file "
                 "(e.g. configs/calib/tiny_flume_base.yaml), or set another evaluator"
+            )
+        if self.runner.isolate is False and self.runner.eval_timeout is not None:
+            raise ValueError(
+                "runner.eval_timeout: needs isolated evaluations (an evaluation in calib's own process cannot be "
+                "stopped); set runner.isolate: true, or remove runner.eval_timeout"
             )
         names = [case.name for case in self.verify]
         if len(set(names)) != len(names):

@@ -4,7 +4,9 @@ An *evaluator* is any callable ``fn(params: dict[str, float], **options) -> Mapp
 the objective values by name; if it accepts a ``workdir`` keyword it gets its own folder, and if it
 accepts ``cost_key`` it is told the config's ``cost_key``. A raised exception, a ``status`` other
 than ``"completed"``, a missing or non-finite objective all mark the design *failed* (recorded,
-never fatal; a result key ``<objective>_reason`` says why an objective is missing). A
+never fatal; a result key ``<objective>_reason`` says why an objective is missing); so does
+``sys.exit()`` in the evaluator, and, when the evaluation runs in a child process of its own
+(:mod:`calib.isolation`, config ``runner.isolate``), a crash or a hang of that process. A
 ``KeyboardInterrupt`` is let through: an interrupted run is not finished and is re-run on resume.
 
 The objective ``cost`` is the result's ``cost`` if it has one, else its key ``cost_key`` (default
@@ -24,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from calib.evaluators import resolve_evaluator
+from calib.evaluators import resolve_evaluator, runs_in_process
 
 # The sphwarp wave-flume evaluator lives in calib.sphwarp_adapter; its names stay importable from here, where
 # calibration configs and archives name it (``evaluator: calib.evaluate:sphwarp_flume``).
@@ -53,18 +55,28 @@ class EvaluatorSpec:
     options: Mapping[str, Any]
     objectives: tuple[str, ...]
     cost_key: str = "wall_time_s"
+    #: Run in a child process of its own (:func:`calib.isolation.run_design`); ``timeout`` in s, isolated only.
+    isolate: bool = False
+    timeout: float | None = None
 
     @classmethod
     def from_config(cls, config: CalibConfig, case: VerifyCase | None = None) -> EvaluatorSpec:
         """From a :class:`calib.config.CalibConfig`; a :class:`calib.config.VerifyCase` replaces
-        ``base_config`` and updates the options (top-level keys replaced, not merged)."""
+        ``base_config`` and updates the options (top-level keys replaced, not merged). Isolation follows
+        ``runner.isolate``; left out, an evaluation is isolated unless the evaluator declares itself safe to
+        run in-process (:func:`calib.evaluators.runs_in_process`) and no ``runner.eval_timeout`` is set."""
         options = dict(config.evaluator_options)
         base_config = case.base_config if case is not None and case.base_config else config.base_config
         if base_config is not None:
             options["base_config"] = base_config
         if case is not None:
             options.update(case.options)
-        return cls(config.evaluator, options, tuple(config.objectives), config.cost_key)
+        isolate = config.runner.isolate
+        if isolate is None:
+            isolate = config.runner.eval_timeout is not None or not runs_in_process(config.evaluator)
+        return cls(
+            config.evaluator, options, tuple(config.objectives), config.cost_key, isolate, config.runner.eval_timeout
+        )
 
 
 @dataclass(frozen=True)
@@ -117,6 +129,9 @@ def evaluate_design(spec: EvaluatorSpec, params: dict[str, float], workdir: str)
     except Exception as error:  # a failed design, never a crash
         message = "; ".join(line.strip() for line in str(error).splitlines() if line.strip())
         return Evaluation.failed(n, f"{type(error).__name__}: {message}", time.perf_counter() - start, workdir)
+    except SystemExit as error:  # sys.exit() in an evaluator ends its design, not the calibration
+        return Evaluation.failed(n, f"the evaluator called sys.exit({error.code!r})", time.perf_counter() - start,
+                                 workdir)
     elapsed = time.perf_counter() - start
     reported = _number(result.get("wall_time_s"))
     wall_time_s = reported if reported is not None and math.isfinite(reported) else elapsed

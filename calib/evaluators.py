@@ -7,7 +7,10 @@ comparing names:
   (:func:`calib.evaluate.known_rejections`);
 * ``requires_base_config = True``: a calibration config must give ``base_config``;
 * ``design_config(params, base_config, overrides) -> dict``: the config a design runs with (a
-  calibration's ``best.yaml``).
+  calibration's ``best.yaml``);
+* ``in_process = True``: cheap and safe to run inside calib's own process (pure Python, no native
+  code that may crash or hang); left out, each evaluation runs in a child process of its own
+  (:mod:`calib.isolation`) unless the config sets ``runner.isolate: false``.
 """
 
 from __future__ import annotations
@@ -47,3 +50,8 @@ def requires_base_config(target: str) -> bool:
 def design_config_of(target: str) -> Callable[..., dict] | None:
     """The evaluator's ``design_config(params, base_config, overrides)``, or None if it has none."""
     return getattr(resolve_evaluator(target), "design_config", None)
+
+
+def runs_in_process(target: str) -> bool:
+    """Whether the evaluator at `target` declares itself safe to run in calib's process (``in_process``)."""
+    return bool(getattr(resolve_evaluator(target), "in_process", False))

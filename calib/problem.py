@@ -7,7 +7,9 @@ unless nothing else exists) and the finite penalty :data:`FAILED_PENALTY` as obj
 
 from __future__ import annotations
 
+import dataclasses
 import logging
+import os
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +42,11 @@ class RealDesigns:
         data = archive.read()
         self.cache = {data.key[i]: data.evaluation(i) for i in range(len(data))}
         self.runs = 0  # evaluations run (not cached) by this object
+        # Designs evaluated in calib's own process (runner.isolate: false) are listed here while they run; one
+        # still listed when the calibration starts may have crashed it: it runs isolated once, not in-process again.
+        self.inflight = self.out_dir / "inflight.txt"
+        self.suspects = set(self.inflight.read_text().split()) if self.inflight.is_file() else set()
+        self.suspects -= set(self.cache)
 
     def _workdir(self, key: str, phase: int, case: str) -> Path:
         return self.out_dir / "runs" / (f"verify-{case}-{key}" if case else f"phase{phase}-{key}")
@@ -50,19 +57,39 @@ class RealDesigns:
         cases = cases or [""] * len(X)
         keys = [design_key(x, case) for x, case in zip(X, cases)]
         todo = {key: (x, case) for key, x, case in zip(keys, X, cases) if key not in self.cache}
-        tasks = [
-            (self.specs[case], self.space.as_dict(x), str(self._workdir(key, phase, case)))
-            for key, (x, case) in todo.items()
-        ]
+        tasks = [(self._spec(key, case), self.space.as_dict(x), str(self._workdir(key, phase, case)))
+                 for key, (x, case) in todo.items()]
         pending = list(todo)
+        in_process = {key for key, task in zip(pending, tasks) if not task[0].isolate}
+        if in_process:
+            self._list_inflight(in_process | self.suspects)
         for index, evaluation in self.runner.evaluate(tasks):
             key = pending[index]
             self.archive.append(todo[key][0], evaluation, phase, todo[key][1])
             self.cache[key] = evaluation
+            if key in in_process or key in self.suspects:
+                in_process.discard(key)
+                self.suspects.discard(key)
+                self._list_inflight(in_process | self.suspects)
             self.runs += 1
             if not evaluation.ok:
                 log.info("design %s failed: %s", key, evaluation.reason)
         return [self.cache[key] for key in keys]
+
+    def _spec(self, key: str, case: str) -> EvaluatorSpec:
+        spec = self.specs[case]
+        if key in self.suspects and not spec.isolate:
+            log.warning("design %s was running when calib last stopped; evaluating it in a child process", key)
+            return dataclasses.replace(spec, isolate=True)
+        return spec
+
+    def _list_inflight(self, keys: set[str]) -> None:
+        if not keys:
+            self.inflight.unlink(missing_ok=True)
+            return
+        tmp = self.inflight.with_name(self.inflight.name + ".tmp")
+        tmp.write_text("".join(f"{key}\n" for key in sorted(keys)))
+        os.replace(tmp, self.inflight)
 
 
 def objective_arrays(evaluations: list[Evaluation]) -> tuple[np.ndarray, np.ndarray]:

@@ -16,7 +16,8 @@ import shutil
 import subprocess
 from collections.abc import Iterable, Iterator
 
-from calib.evaluate import Evaluation, EvaluatorSpec, evaluate_design
+from calib.evaluate import Evaluation, EvaluatorSpec
+from calib.isolation import run_design
 
 Task = tuple[EvaluatorSpec, dict[str, float], str]
 
@@ -47,11 +48,12 @@ def _require_distributed(option: str) -> None:
 
 
 class SerialRunner:
-    """Evaluate in this process, one design after the other."""
+    """Evaluate one design after the other: each in a child process of its own, or in this process
+    where the task's spec says so (:func:`calib.isolation.run_design`)."""
 
     def evaluate(self, tasks: Iterable[Task]) -> Iterator[tuple[int, Evaluation]]:
         for index, task in enumerate(tasks):
-            yield index, evaluate_design(*task)
+            yield index, run_design(*task)
 
     def close(self) -> None:
         pass
@@ -138,7 +140,7 @@ class DaskRunner:
         from distributed.scheduler import KilledWorker
 
         tasks = list(tasks)
-        futures = {self.client.submit(evaluate_design, *task, pure=False): i for i, task in enumerate(tasks)}
+        futures = {self.client.submit(run_design, *task, pure=False): i for i, task in enumerate(tasks)}
         for future in as_completed(futures):
             index = futures[future]
             try:
@@ -155,7 +157,7 @@ class DaskRunner:
                     f"lost the Dask scheduler ({reason}); every finished design is kept in the archive; restart "
                     "the cluster and continue with --resume"
                 ) from None
-            except ImportError as error:  # evaluate_design ran, but a worker cannot import calib or the evaluator
+            except ImportError as error:  # run_design ran, but a worker cannot import calib or the evaluator
                 raise RunnerError(
                     f"a Dask worker cannot import what the task needs: {error}; {NOT_INSTALLED}"
                 ) from None

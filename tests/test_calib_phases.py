@@ -54,6 +54,8 @@ def guarded(params):
 
 guarded.rejects = lambda X, names, **options: np.asarray(X)[:, list(names).index("cfl")] < 0.3
 unguarded = pareto5  # the same problem without the a-priori test
+for _evaluator in (raising, nan_objective, unstable, garbled, counted, guarded):
+    _evaluator.in_process = True  # counted in this process (CALLS); no child processes needed
 
 
 def spec(target, objectives=("F_S", "F_T"), cost_key="wall_time_s"):

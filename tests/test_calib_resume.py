@@ -34,6 +34,9 @@ def logged(params, *, log, delay_s=0.0):
     return result
 
 
+logged.in_process = True
+
+
 def _calls(log: Path) -> list[str]:
     return [design_key(np.array([p[n] for n in SPACE.names])) for p in map(json.loads, log.read_text().splitlines())]
 

@@ -27,6 +27,9 @@ def kill_worker_once(params, *, marker):
     os.kill(os.getpid(), signal.SIGKILL)
 
 
+kill_worker_once.in_process = True  # it is meant to kill its Dask worker, not a child process
+
+
 def kill_worker(params):
     os.kill(os.getpid(), signal.SIGKILL)
 
