@@ -3,7 +3,8 @@
 A runner's :meth:`evaluate` takes ``(spec, params, workdir)`` tasks and yields ``(index, Evaluation)``
 as each finishes, so the caller can archive results one by one. On Dask, a worker lost in the
 middle of an evaluation (killed, out of memory, node gone) makes the scheduler re-run that design
-on another worker; nothing else is lost. A design that keeps killing its workers
+on another worker; nothing else is lost: each result is let go of once it is taken, so designs the
+lost worker had finished are not computed again (the archive has them already). A design that keeps killing its workers
 (``distributed.scheduler.allowed-failures`` times, default 3) is recorded as failed.
 """
 
@@ -142,9 +143,13 @@ class DaskRunner:
         tasks = list(tasks)
         futures = {self.client.submit(run_design, *task, pure=False): i for i, task in enumerate(tasks)}
         for future in as_completed(futures):
-            index = futures[future]
+            index = futures.pop(future)
             try:
-                yield index, future.result()
+                result = future.result()
+                # Let go of the finished design at once: a result still referenced lives on in its worker's
+                # memory, and a worker lost later would make the scheduler compute it again.
+                future.release()
+                yield index, result
             except KilledWorker as error:
                 spec, _, workdir = tasks[index]
                 yield (

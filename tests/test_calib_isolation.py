@@ -104,3 +104,25 @@ def test_a_design_that_crashed_calib_in_process_fails_isolated_on_resume(tmp_pat
     failed = [r for r, s in zip(archive.reason, archive.status) if s != "completed"]
     assert "the evaluation process was killed by signal SIGSEGV (segmentation fault)" in failed
     assert not (tmp_path / "out" / "inflight.txt").exists()
+
+
+def test_a_lost_dask_worker_costs_no_finished_design(tmp_path):
+    """Six designs on two Dask workers; the last kills its worker after the five others finished (some on
+    that worker). Only it runs again: the others are not recomputed."""
+    pytest.importorskip("distributed")
+    from calib.runners import DaskRunner
+
+    log = tmp_path / "log"
+    log.touch()
+    spec = EvaluatorSpec("calib_faulty:kill_worker_once", {"marker": str(tmp_path / "marker"), "log": str(log),
+                                                            "others": 5}, ("F_S", "F_T"))
+    cfls = [0.11, 0.12, 0.13, 0.14, 0.15, BAD]
+    tasks = [(spec, design(cfl), str(tmp_path / str(i))) for i, cfl in enumerate(cfls)]
+    runner = DaskRunner.local(2, gpus=[])
+    try:
+        results = dict(runner.evaluate(tasks))
+    finally:
+        runner.close()
+    assert sorted(results) == list(range(6)) and all(e.ok for e in results.values())
+    calls = collections.Counter(float(line.split()[1]) for line in log.read_text().splitlines())
+    assert (tmp_path / "marker").exists() and calls == {**{cfl: 1 for cfl in cfls[:5]}, BAD: 2}
