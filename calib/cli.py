@@ -3,6 +3,7 @@
     python -m calib run CONFIG [--out DIR] [--resume] [--workers N | --scheduler ADDRESS]
     python -m calib report DIR
     python -m calib verify DIR [--workers N | --scheduler ADDRESS]
+    python -m calib repair DIR
 
 Exit codes: 0 done, 1 the calibration could not go on (too few successful designs, the Dask scheduler
 lost), 2 a bad config, command line or folder, or no Dask (one line saying what to change, no
@@ -16,13 +17,13 @@ import logging
 import sys
 from pathlib import Path
 
-from calib.archive import ArchiveMismatch
+from calib.archive import ArchiveCorrupt, ArchiveMismatch
 from calib.config import ConfigError, load_config
 from calib.phases import CalibrationError
 from calib.report import format_summary, write_report
 from calib.results import read_config, read_json, require_finished
 from calib.runners import ClusterLost, RunnerError, make_runner
-from calib.workflow import calibrate, verify
+from calib.workflow import calibrate, repair, verify
 
 
 def _positive(text: str) -> int:
@@ -56,6 +57,8 @@ def _parser() -> argparse.ArgumentParser:
     verify = commands.add_parser("verify", help="re-run the optimum on the config's verify cases (Table 4)")
     verify.add_argument("dir", type=Path)
     add_runner(verify)
+    repair = commands.add_parser("repair", help="rebuild a damaged archive.h5 from its journal (archive.jsonl)")
+    repair.add_argument("dir", type=Path)
     return parser
 
 
@@ -77,6 +80,9 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             for path in paths:
                 print(path)
+            return 0
+        if args.command == "repair":
+            print(repair(out))
             return 0
         config = load_config(args.config) if args.command == "run" else None
         if args.command == "verify":
@@ -100,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"{row['case']}: {row['status']} {row['reason']} {values} ({row['wall_time_s']:.3g} s)")
         finally:
             runner.close()
-    except (ConfigError, ArchiveMismatch, FileExistsError, FileNotFoundError, RunnerError) as error:
+    except (ConfigError, ArchiveMismatch, ArchiveCorrupt, FileExistsError, FileNotFoundError, RunnerError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     except CalibrationError as error:

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from calib.archive import Archive
+from calib.archive import Archive, repair_archive
 from calib.config import CalibConfig, ConfigError
 from calib.evaluate import EvaluatorSpec, resolve_evaluator
 from calib.phases import CalibrationError, rank_by_rule, run_phase1, run_phase2, run_phase3, select_training
@@ -149,6 +149,16 @@ def _calibrate(config: CalibConfig, out: Path, runner, resume: bool) -> dict:
     if phase3.x is not None:
         (out / "best.yaml").write_text(yaml.safe_dump(best_config(config, space.as_dict(phase3.x)), sort_keys=False))
     return summary
+
+
+def repair(out_dir: str | Path) -> str:
+    """Rebuild a calibration folder's damaged ``archive.h5`` from its journal (:func:`calib.archive.repair_archive`),
+    holding the folder's lock; returns a one-line account."""
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise FileNotFoundError(f"{out}: no such folder; give the --out folder of a calibration")
+    with _owned(out):
+        return repair_archive(out)
 
 
 def verify(out_dir: str | Path, runner=None) -> dict:
