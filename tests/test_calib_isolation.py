@@ -126,3 +126,46 @@ def test_a_lost_dask_worker_costs_no_finished_design(tmp_path):
     assert sorted(results) == list(range(6)) and all(e.ok for e in results.values())
     calls = collections.Counter(float(line.split()[1]) for line in log.read_text().splitlines())
     assert (tmp_path / "marker").exists() and calls == {**{cfl: 1 for cfl in cfls[:5]}, BAD: 2}
+
+
+@pytest.mark.parametrize("damage", ["truncated", "zero bytes", "not HDF5"])
+def test_a_damaged_archive_is_named_and_rebuilt_from_its_journal(damage, tmp_path):
+    from calib.archive import Archive, ArchiveCorrupt, read_archive
+    from calib.evaluate import evaluate_design
+    from calib.workflow import repair
+
+    spec = EvaluatorSpec("calib.analytic:pareto5_failing", {}, ("F_S", "F_T"))
+    archive = Archive(tmp_path / "archive.h5", SPACE.names, spec.objectives, {"evaluator": spec.target})
+    for cfl in (GOOD, BAD, 0.25):
+        archive.append(np.array(list(design(cfl).values())), evaluate_design(spec, design(cfl), ""), phase=1)
+    before = read_archive(archive.path)
+    path = archive.path
+    if damage == "truncated":
+        path.write_bytes(path.read_bytes()[:3000])
+    else:
+        path.write_bytes(b"" if damage == "zero bytes" else b"hello\n")
+    with pytest.raises(ArchiveCorrupt, match=f"archive.h5: damaged, not a readable archive .*python -m calib repair {tmp_path}$"):
+        read_archive(path)
+    with pytest.raises(ArchiveCorrupt, match="damaged"):
+        Archive(path, SPACE.names, spec.objectives, {"evaluator": spec.target})
+    assert repair(tmp_path).startswith(f"rebuilt {path} from archive.jsonl: 3 evaluations")
+    after = read_archive(path)
+    assert after.key == before.key and after.status == before.status and after.reason == before.reason
+    assert np.array_equal(after.X, before.X) and np.array_equal(after.F, before.F, equal_nan=True)
+    assert (tmp_path / "archive.h5.damaged").exists() and "nothing to repair" in repair(tmp_path)
+
+
+def test_report_imports_no_evaluator_and_verify_names_a_missing_one(tmp_path):
+    config = {"evaluator": "calib_faulty:faulty", "evaluator_options": {"fault": "raise"}, **SMALL,
+              "verify": [{"name": "again", "options": {"fault": "none"}}]}
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(config))
+    assert calib_cli("run", "c.yaml", "--out", "out", cwd=tmp_path).returncode == 0
+    env = {**os.environ, "PYTHONPATH": ROOT}  # calib_faulty is not importable now
+    check = "import sys; from calib.cli import main; rc = main(['report', 'out']); " \
+            "sys.exit(rc or ('calib_faulty' in sys.modules) or ('sphwarp' in sys.modules))"
+    report = subprocess.run([sys.executable, "-c", check], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert report.returncode == 0, report.stderr
+    verify = subprocess.run([sys.executable, "-m", "calib", "verify", "out"], cwd=tmp_path, env=env,
+                            capture_output=True, text=True)
+    assert verify.returncode == 2 and verify.stderr.count("\n") == 1
+    assert "cannot import evaluator 'calib_faulty:faulty'" in verify.stderr

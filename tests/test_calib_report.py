@@ -82,7 +82,7 @@ def test_archive_rows_and_identity(tmp_path):
     assert data.X.tolist() == [[1.0, 2.0], [3.0, 4.0]] and data.F[0, 0] == 0.5 and np.isnan(data.F[1, 0])
     assert data.status == ["completed", "failed"] and data.reason == ["", "boom"] and data.phase.tolist() == [1, 3]
     assert data.info[0] == {"steps": 3} and data.wall_time_s[0] == 1.5 and data.workdir[0] == "w"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["archive.h5"]  # no temporary left behind
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["archive.h5", "archive.jsonl"]  # no temporary left behind
     assert len(Archive(path, ["a", "b"], ["F"], {"evaluator": "x"}).read()) == 2
     with pytest.raises(ArchiveMismatch, match="belongs to another setup"):
         Archive(path, ["a", "b"], ["F"], {"evaluator": "y"})
