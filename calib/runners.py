@@ -3,7 +3,8 @@
 A runner's :meth:`evaluate` takes ``(spec, params, workdir)`` tasks and yields ``(index, Evaluation)``
 as each finishes, so the caller can archive results one by one. On Dask, a worker lost in the
 middle of an evaluation (killed, out of memory, node gone) makes the scheduler re-run that design
-on another worker; nothing else is lost. A design that keeps killing its workers
+on another worker; nothing else is lost: each result is let go of once it is taken, so designs the
+lost worker had finished are not computed again (the archive has them already). A design that keeps killing its workers
 (``distributed.scheduler.allowed-failures`` times, default 3) is recorded as failed.
 """
 
@@ -16,7 +17,8 @@ import shutil
 import subprocess
 from collections.abc import Iterable, Iterator
 
-from calib.evaluate import Evaluation, EvaluatorSpec, evaluate_design
+from calib.evaluate import Evaluation, EvaluatorSpec
+from calib.isolation import run_design
 
 Task = tuple[EvaluatorSpec, dict[str, float], str]
 
@@ -47,11 +49,12 @@ def _require_distributed(option: str) -> None:
 
 
 class SerialRunner:
-    """Evaluate in this process, one design after the other."""
+    """Evaluate one design after the other: each in a child process of its own, or in this process
+    where the task's spec says so (:func:`calib.isolation.run_design`)."""
 
     def evaluate(self, tasks: Iterable[Task]) -> Iterator[tuple[int, Evaluation]]:
         for index, task in enumerate(tasks):
-            yield index, evaluate_design(*task)
+            yield index, run_design(*task)
 
     def close(self) -> None:
         pass
@@ -138,11 +141,15 @@ class DaskRunner:
         from distributed.scheduler import KilledWorker
 
         tasks = list(tasks)
-        futures = {self.client.submit(evaluate_design, *task, pure=False): i for i, task in enumerate(tasks)}
+        futures = {self.client.submit(run_design, *task, pure=False): i for i, task in enumerate(tasks)}
         for future in as_completed(futures):
-            index = futures[future]
+            index = futures.pop(future)
             try:
-                yield index, future.result()
+                result = future.result()
+                # Let go of the finished design at once: a result still referenced lives on in its worker's
+                # memory, and a worker lost later would make the scheduler compute it again.
+                future.release()
+                yield index, result
             except KilledWorker as error:
                 spec, _, workdir = tasks[index]
                 yield (
@@ -155,7 +162,7 @@ class DaskRunner:
                     f"lost the Dask scheduler ({reason}); every finished design is kept in the archive; restart "
                     "the cluster and continue with --resume"
                 ) from None
-            except ImportError as error:  # evaluate_design ran, but a worker cannot import calib or the evaluator
+            except ImportError as error:  # run_design ran, but a worker cannot import calib or the evaluator
                 raise RunnerError(
                     f"a Dask worker cannot import what the task needs: {error}; {NOT_INSTALLED}"
                 ) from None
