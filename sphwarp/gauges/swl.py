@@ -84,8 +84,12 @@ def gauge_kernels(dim: int, kernel: str, method: str = "sphwarp"):
     """(sample, find_surface) kernels of one method; "dualsphysics" always uses the Wendland kernel."""
     check_method(method)
     dsph = method == "dualsphysics"
-    if dsph and kernel != "wendland":
-        return gauge_kernels(dim, "wendland", method)
+    return sample_line_kernel(dim, "wendland" if dsph else kernel, dsph), find_surface_kernel(dsph)
+
+
+@functools.lru_cache(maxsize=None)
+def sample_line_kernel(dim: int, kernel: str, dsph: bool = False):
+    """Kernel sampling the gauge lines' kernel-interpolated mass (DualSPHysics's form with `dsph`)."""
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
     w_func, _ = kernel_funcs(kernel)
@@ -131,6 +135,13 @@ def gauge_kernels(dim: int, kernel: str, method: str = "sphwarp"):
                                 total += p.mass_fluid * w_func(wp.sqrt(r2) / p.h, sigma)
         line[tid] = total
 
+    return sample_line
+
+
+@functools.lru_cache(maxsize=None)
+def find_surface_kernel(dsph: bool = False):
+    """Kernel finding each line's free surface from its samples (DualSPHysics's JGaugeSwl rule with `dsph`)."""
+
     @wp.kernel
     def find_surface(line: wp.array(dtype=float), levels: int, z_lo: float, dz: float, threshold: float,
                      depth: float, eta: wp.array(dtype=float)):
@@ -167,7 +178,7 @@ def gauge_kernels(dim: int, kernel: str, method: str = "sphwarp"):
                 out = z_lo + float(levels - 1) * dz - depth
             eta[g] = out
 
-    return sample_line, find_surface
+    return find_surface
 
 
 class SurfaceGauges:

@@ -36,10 +36,8 @@ wp.set_module_options({"enable_backward": False})  # forward-only kernels: no ad
 
 
 @functools.lru_cache(maxsize=None)
-def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: bool = False, exclusion_dsph: bool = False):
-    """(predictor, corrector, finish_step) kernels for a dimension, with or without moving boundaries
-    and a velocity-damping zone (v <- v exp(-beta(x) dt), beta = beta_max xi^2, xi the position in the zone);
-    `dt_dsph` and `exclusion_dsph` select DualSPHysics's time step and exclusion rules."""
+def motion_funcs(dim: int):
+    """wp.funcs (motion_sample, motion_displacement, motion_velocity) reading the prescribed-motion tables."""
     vec, vecd = vec_types(dim)
     Params = params_struct(dim)
 
@@ -63,9 +61,26 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
         base = body * p.motion_samples + k
         return table[base] * (1.0 - f) + table[base + 1] * f
 
+    return motion_sample, motion_displacement, motion_velocity
+
+
+@functools.lru_cache(maxsize=None)
+def to_float_func(dim: int):
+    """wp.func: a float64 position as the float32 copy the interactions read."""
+    vec, vecd = vec_types(dim)
+
     @wp.func
     def to_float(xd: vecd):
         return vec(xd)
+
+    return to_float
+
+
+@functools.lru_cache(maxsize=None)
+def exclusion_func(dim: int, exclusion_dsph: bool = False):
+    """wp.func exclusion_cause(rho_new, v_new, xf_new, step, p) of the fluid-particle exclusion rules."""
+    vec, vecd = vec_types(dim)
+    Params = params_struct(dim)
 
     @wp.func
     def exclusion_cause(rho_new: wp.float64, v_new: vec, xf_new: vec, step: vecd, p: Params):
@@ -88,6 +103,18 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
                         if wp.abs(step[k]) > wp.float64(p.move_limit):
                             cause = 6
         return cause
+
+    return exclusion_cause
+
+
+@functools.lru_cache(maxsize=None)
+def predictor_kernel(dim: int, moving: bool, exclusion_dsph: bool = False):
+    """Half step r^{n+1/2}, v^{n+1/2}, rho^{n+1/2} from the rates at step n (moving boundaries from their tables)."""
+    vec, vecd = vec_types(dim)
+    Params = params_struct(dim)
+    motion_sample, motion_displacement, motion_velocity = motion_funcs(dim)
+    to_float = to_float_func(dim)
+    exclusion_cause = exclusion_func(dim, exclusion_dsph)
 
     @wp.kernel
     def integrate_predictor(
@@ -134,6 +161,18 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
                     s = motion_sample(time[0] + wp.float64(hdt), p)
                     xf_half[i] = to_float(x0[j] + motion_displacement(body[j], s, p, table_disp))
                     v_half[i] = motion_velocity(body[j], s, p, table_vel)
+
+    return integrate_predictor
+
+
+@functools.lru_cache(maxsize=None)
+def corrector_kernel(dim: int, moving: bool, damping: bool = False, exclusion_dsph: bool = False):
+    """Full step from the rates at n+1/2, with the exclusion rules and an optional velocity-damping zone."""
+    vec, vecd = vec_types(dim)
+    Params = params_struct(dim)
+    motion_sample, motion_displacement, motion_velocity = motion_funcs(dim)
+    to_float = to_float_func(dim)
+    exclusion_cause = exclusion_func(dim, exclusion_dsph)
 
     @wp.kernel
     def integrate_corrector(
@@ -195,6 +234,14 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
         code_out[i] = c_new
         pid_out[i] = pid[i]
 
+    return integrate_corrector
+
+
+@functools.lru_cache(maxsize=None)
+def finish_step_kernel(dim: int, dt_dsph: bool = False):
+    """Clock advance and the next step's dt from the reduced terms (Eq. 17)."""
+    Params = params_struct(dim)
+
     @wp.func
     def stage_dt(terms: wp.array(dtype=float), p: Params):
         """min(dt_f, dt_cv) of one set of reduced terms [max |f|, viscous term, max c (or max |v|)]."""
@@ -226,4 +273,13 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
             dt_terms[k] = 0.0
             dt_terms_corrector[k] = 0.0
 
-    return integrate_predictor, integrate_corrector, finish_step
+    return finish_step
+
+
+@functools.lru_cache(maxsize=None)
+def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: bool = False, exclusion_dsph: bool = False):
+    """(predictor, corrector, finish_step) kernels for a dimension, with or without moving boundaries
+    and a velocity-damping zone (v <- v exp(-beta(x) dt), beta = beta_max xi^2, xi the position in the zone);
+    `dt_dsph` and `exclusion_dsph` select DualSPHysics's time step and exclusion rules."""
+    return (predictor_kernel(dim, moving, exclusion_dsph), corrector_kernel(dim, moving, damping, exclusion_dsph),
+            finish_step_kernel(dim, dt_dsph))

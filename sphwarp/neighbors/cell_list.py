@@ -55,6 +55,14 @@ def cell_range_func(dim: int):
 
 
 @wp.func
+def cell_row_slots(cell_begin: wp.array(dtype=wp.int32), nx: int, ny: int, xlo: int, xhi: int, cy: int, cz: int):
+    """Slot range [start, end) of the cells xlo..xhi of the row (cy, cz): one contiguous range, the particles
+    being in cell order."""
+    row = nx * (cy + ny * cz)
+    return cell_begin[row + xlo], cell_begin[row + xhi + 1]
+
+
+@wp.func
 def lower_bound(keys: wp.array(dtype=wp.int32), n: int, value: int):
     """First index s in [0, n] with keys[s] >= value (keys sorted ascending)."""
     lo = int(0)

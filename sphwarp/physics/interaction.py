@@ -37,7 +37,7 @@ from ..kernels.terms import (
     tensile_monaghan2000,
     viscosity_monaghan1992,
 )
-from ..neighbors.cell_list import cell_range_func
+from ..neighbors.cell_list import cell_range_func, cell_row_slots
 from .formulation import Formulation
 
 wp.set_module_options({"enable_backward": False})  # forward-only kernels: no adjoints generated
@@ -47,28 +47,152 @@ DDT_MODELS = ("none", "molteni2009", "fourtakas2019")
 
 
 @functools.lru_cache(maxsize=None)
-def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, fast_math: bool = False,
-                       form: Formulation = Formulation()):
-    """Build the interaction kernel for one feature set (memoised). `tensile` adds Monaghan's (2000)
-    artificial pressure to the momentum equation (`tensile_monaghan2000`); without it no code for it is generated.
-    `fast_math` compiles it in a module of its own with fast math (see :func:`sphwarp.device.use_fast_math`); `form` selects
-    DualSPHysics's choices (`sphwarp.physics.formulation`)."""
+def continuity_pair_func(dim: int, ratio: bool):
+    """wp.func continuity_pair(m_b, v_ab, grad_a W_ab, rho_a, rho_b) -> the pair's term of Eq. 11,
+    m_b v_ab . grad_a W_ab (times rho_a / rho_b with `ratio`, DualSPHysics's form)."""
+    vec, _ = vec_types(dim)
+
+    @wp.func
+    def continuity_pair(m_b: float, vab: vec, gradw: vec, rho_a: float, rho_b: float):
+        if wp.static(ratio):
+            term = m_b * wp.dot(vab, gradw) * (rho_a / rho_b)
+        else:
+            term = m_b * wp.dot(vab, gradw)
+        return term
+
+    return continuity_pair
+
+
+@functools.lru_cache(maxsize=None)
+def momentum_pair_func(dim: int, kernel: str, tensile: bool, product: bool, visc_c0: bool):
+    """wp.func momentum_pair(v_ab . r_ab, r_ab^2, fluid_b, ...) -> the pair's factor of -m_b grad_a W_ab in Eq. 7:
+    P_a/rho_a^2 + P_b/rho_b^2 + Pi_ab ((P_a + P_b) / (rho_a rho_b) + Pi_ab with `product`; cbar_ab = c0 in Pi_ab
+    with `visc_c0`), plus Monaghan's (2000) artificial pressure with `tensile`."""
+    Params = params_struct(dim)
+    w_func, _ = kernel_funcs(kernel)
+
+    @wp.func
+    def momentum_pair(dot_vr: float, r2: float, fluid_b: bool, rho_a: float, rho_b: float, prs_a: float,
+                      c_a: float, prs: wp.array(dtype=float), cs: wp.array(dtype=float), b: int, p: Params):
+        prs_b = prs[b]
+        mu = p.h * dot_vr / (r2 + p.eta2)  # Monaghan's mu_ab
+        alpha = p.alpha
+        if not fluid_b:  # a boundary neighbour
+            alpha = p.alpha_bound
+        if wp.static(visc_c0):
+            pi_ab = viscosity_monaghan1992(mu, p.c0, 0.5 * (rho_a + rho_b), alpha)
+        else:
+            pi_ab = viscosity_monaghan1992(mu, 0.5 * (c_a + cs[b]), 0.5 * (rho_a + rho_b), alpha)
+        if wp.static(product):
+            pterm = (prs_a + prs_b) / (rho_a * rho_b) + pi_ab
+        else:
+            pterm = prs_a + prs_b + pi_ab
+        if wp.static(tensile):
+            w_ab = w_func(wp.sqrt(r2) * p.inv_h, p.sigma)
+            if wp.static(product):  # the EOS stage stored P: the correction takes P / rho^2
+                pterm += tensile_monaghan2000(prs_a / (rho_a * rho_a), prs_b / (rho_b * rho_b), w_ab,
+                                                  p.inv_w_deltap)
+            else:
+                pterm += tensile_monaghan2000(prs_a, prs_b, w_ab, p.inv_w_deltap)
+        return pterm
+
+    return momentum_pair
+
+
+@functools.lru_cache(maxsize=None)
+def ddt_pair_func(dim: int, ddt: str, ddt_dbc: bool):
+    """wp.func ddt_pair(rho_a, rho_b, x_a, x_b, r_ab, grad_a W_ab, r2, vol_b, p) -> one fluid pair's density
+    diffusion term: Molteni & Colagrossi (2009) or Fourtakas et al. (2019) (in DualSPHysics's form with `ddt_dbc`);
+    0 for "none"."""
     if ddt not in DDT_MODELS:
         raise ValueError(f"unknown density diffusion '{ddt}' (choose one of {DDT_MODELS})")
-    ratio, product, visc_c0, dt_dsph = form.continuity_density_ratio, form.pressure_product, form.viscosity_c0, form.timestep
-    ddt_dbc = form.ddt_dbc and ddt != "none"
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
-    w_func, grad_factor = kernel_funcs(kernel)
-    neighbor_cell_range = cell_range_func(dim)
     zc = dim - 1  # index of the vertical component
+
+    @wp.func
+    def ddt_pair(rho_a: float, rho_b: float, xa: vec, xb: vec, r: vec, gradw: vec, r2: float, vol_b: float,
+                 p: Params):
+        z_a = xa[zc]
+        z_b = xb[zc]
+        dot_r_gradw = wp.dot(r, gradw)
+        d = float(0.0)
+        if wp.static(ddt == "molteni2009"):
+            d = ddt_molteni2009(rho_a, rho_b, dot_r_gradw, r2, p.eta2, vol_b, p.delta_h_c0)
+        if wp.static(ddt == "fourtakas2019" and not ddt_dbc):
+            d = ddt_fourtakas2019(rho_a, rho_b, z_a, z_b, dot_r_gradw, r2, p.eta2, vol_b, p.delta_h_c0, p.rho0,
+                                  p.rho0_g_over_b, p.inv_gamma)
+        if wp.static(ddt == "fourtakas2019" and ddt_dbc):
+            d = ddt_fourtakas2019_dsph(rho_a, rho_b, z_a, z_b, dot_r_gradw, r2, p.eta2, vol_b, p.delta_h_c0, p.rho0,
+                                       p.rho0_g_over_b, p.inv_gamma)
+        return d
+
+    return ddt_pair
+
+
+@functools.lru_cache(maxsize=None)
+def dt_terms_func(dim: int, dt_dsph: bool):
+    """wp.funcs (pair_dt_term, add_dt_terms): add_dt_terms(acc_a, va, visc_max, c_a, fluid_a, p, dt_terms)
+    -> dv_a/dt with gravity reduces the particle's time-step terms (Eq. 17, or DualSPHysics's with `dt_dsph`) into
+    `dt_terms` with atomic maxima."""
+    vec, _ = vec_types(dim)
+    Params = params_struct(dim)
+
+    @wp.func
+    def pair_dt_term(visc_max: float, dot_vr: float, r2: float, fluid_a: bool, p: Params):
+        """The running maximum of the pair's dt term: |h v_ab . r_ab / (r_ab^2 + eta^2)| (Monaghan's |mu_ab|) of a
+        fluid particle, or with `dt_dsph` max(v_ab . r_ab / (r_ab^2 + eta^2), 0) over every pair."""
+        m = visc_max
+        if wp.static(dt_dsph):  # every pair, receding ones only count (the maximum starts at 0)
+            m = wp.max(visc_max, dot_vr / (r2 + p.eta2))
+        else:
+            if fluid_a:
+                m = wp.max(visc_max, wp.abs(p.h * dot_vr / (r2 + p.eta2)))
+        return m
+
+    @wp.func
+    def add_dt_terms(acc_a: vec, va: vec, visc_max: float, c_a: float, fluid_a: bool, p: Params,
+                     dt_terms: wp.array(dtype=float)):
+        acc_g = acc_a
+        if fluid_a:
+            if wp.static(dt_dsph):  # DualSPHysics: |dv/dt| without gravity, and the fastest fluid particle
+                wp.atomic_max(dt_terms, 0, wp.length(acc_a))
+                wp.atomic_max(dt_terms, 2, wp.length(va))
+            acc_g = acc_a + p.gravity
+            if wp.static(not dt_dsph):
+                wp.atomic_max(dt_terms, 0, wp.length(acc_g))
+            wp.atomic_max(dt_terms, 1, visc_max)
+        if wp.static(dt_dsph):
+            if not fluid_a:
+                wp.atomic_max(dt_terms, 1, visc_max)
+        else:
+            wp.atomic_max(dt_terms, 2, c_a)
+        return acc_g
+
+    return pair_dt_term, add_dt_terms
+
+
+@functools.lru_cache(maxsize=None)
+def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, fast_math: bool = False,
+                       form: Formulation = Formulation()):
+    """The interaction kernel of one feature set (memoised); `tensile`: Monaghan's (2000) artificial pressure;
+    `fast_math`: a module of its own with fast math (`sphwarp.device.use_fast_math`); `form`: DualSPHysics's."""
+    ddt_dbc = form.ddt_dbc and ddt != "none"
+    ddt_pair = ddt_pair_func(dim, ddt, ddt_dbc)  # raises for an unknown model
+    vec, _ = vec_types(dim)
+    Params = params_struct(dim)
+    _, grad_factor = kernel_funcs(kernel)
+    neighbor_cell_range = cell_range_func(dim)
+    continuity_pair = continuity_pair_func(dim, form.continuity_density_ratio)
+    momentum_pair = momentum_pair_func(dim, kernel, tensile, form.pressure_product, form.viscosity_c0)
+    pair_dt_term, add_dt_terms = dt_terms_func(dim, form.timestep)
     as_kernel = wp.kernel(module="unique", module_options={"fast_math": True}) if fast_math else wp.kernel
 
     @as_kernel
     def compute_interactions(
         x: wp.array(dtype=vec), v: wp.array(dtype=vec), rho: wp.array(dtype=float), code: wp.array(dtype=wp.int32),
-        prs: wp.array(dtype=float), cs: wp.array(dtype=float), cell_begin: wp.array(dtype=wp.int32), p: Params,
-        acc: wp.array(dtype=vec), drho: wp.array(dtype=float), dt_terms: wp.array(dtype=float),
+        prs: wp.array(dtype=float), cs: wp.array(dtype=float), cell_begin: wp.array(dtype=wp.int32),
+        p: Params, acc: wp.array(dtype=vec), drho: wp.array(dtype=float), dt_terms: wp.array(dtype=float),
     ):
         a = wp.tid()
         acc_a = vec()
@@ -91,9 +215,8 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
         xlo, xhi, ylo, yhi, zlo, zhi = neighbor_cell_range(xa, p)
         for cz in range(zlo, zhi + 1):
             for cy in range(ylo, yhi + 1):
-                row = p.nx * (cy + p.ny * cz)
-                # The 3 cells of a row are consecutive slots: one range (particles are in cell order).
-                for b in range(cell_begin[row + xlo], cell_begin[row + xhi + 1]):
+                start, end = cell_row_slots(cell_begin, p.nx, p.ny, xlo, xhi, cy, cz)
+                for b in range(start, end):
                     # Distance first: ~2/3 of the candidates lie outside the support and cost no more than
                     # this test; a itself (r2 = 0) falls out here too.
                     r = xa - x[b]
@@ -107,76 +230,26 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
                     gradw = r * grad_factor(rr, 1.0 / rr, p.inv_h, p.sigma)
                     rho_b = rho[b]
                     vab = va - v[b]
-                    m_b = p.mass_bound
-                    if fluid_b:
-                        m_b = p.mass_fluid
-                    dot_r_gradw = wp.dot(r, gradw)
-                    if wp.static(ratio):
-                        drho_a += m_b * wp.dot(vab, gradw) * (rho_a / rho_b)
-                    else:
-                        drho_a += m_b * wp.dot(vab, gradw)
+                    m_b = wp.where(fluid_b, p.mass_fluid, p.mass_bound)
+                    drho_a += continuity_pair(m_b, vab, gradw, rho_a, rho_b)
                     dot_vr = wp.dot(vab, r)
-                    if wp.static(dt_dsph):  # every pair, receding ones only count (the maximum starts at 0)
-                        visc_max = wp.max(visc_max, dot_vr / (r2 + p.eta2))
+                    visc_max = pair_dt_term(visc_max, dot_vr, r2, fluid_a, p)
                     if fluid_a:
-                        mu = p.h * dot_vr / (r2 + p.eta2)  # Monaghan's mu_ab, also the dt term
-                        if wp.static(not dt_dsph):
-                            visc_max = wp.max(visc_max, wp.abs(mu))
-                        alpha = p.alpha
-                        if not fluid_b:
-                            alpha = p.alpha_bound
-                        if wp.static(visc_c0):
-                            pi_ab = viscosity_monaghan1992(mu, p.c0, 0.5 * (rho_a + rho_b), alpha)
-                        else:
-                            pi_ab = viscosity_monaghan1992(mu, 0.5 * (c_a + cs[b]), 0.5 * (rho_a + rho_b), alpha)
-                        prs_b = prs[b]
-                        if wp.static(product):
-                            pterm = (prs_a + prs_b) / (rho_a * rho_b) + pi_ab
-                        else:
-                            pterm = prs_a + prs_b + pi_ab
-                        if wp.static(tensile):
-                            w_ab = w_func(rr * p.inv_h, p.sigma)
-                            if wp.static(product):  # the EOS stage stored P: the correction takes P / rho^2
-                                pterm += tensile_monaghan2000(prs_a / (rho_a * rho_a), prs_b / (rho_b * rho_b), w_ab,
-                                                              p.inv_w_deltap)
-                            else:
-                                pterm += tensile_monaghan2000(prs_a, prs_b, w_ab, p.inv_w_deltap)
-                        acc_a -= m_b * pterm * gradw
-                        if wp.static(ddt_dbc):
-                            if not fluid_b:
+                        f_ab = momentum_pair(dot_vr, r2, fluid_b, rho_a, rho_b, prs_a, c_a, prs, cs, b, p)
+                        acc_a -= m_b * f_ab * gradw
+                        if wp.static(ddt != "none"):
+                            if fluid_b:
+                                d = ddt_pair(rho_a, rho_b, xa, x[b], r, gradw, r2, m_b / rho_b, p)
+                                if wp.static(ddt_dbc):
+                                    ddt_a += d
+                                else:
+                                    drho_a += d
+                            elif wp.static(ddt_dbc):
                                 walled = 1
-                        if wp.static(ddt == "molteni2009" and not ddt_dbc):
-                            if fluid_b:
-                                drho_a += ddt_molteni2009(rho_a, rho_b, dot_r_gradw, r2, p.eta2, m_b / rho_b, p.delta_h_c0)
-                        if wp.static(ddt == "fourtakas2019" and not ddt_dbc):
-                            if fluid_b:
-                                drho_a += ddt_fourtakas2019(rho_a, rho_b, xa[zc], x[b][zc], dot_r_gradw, r2, p.eta2,
-                                                            m_b / rho_b, p.delta_h_c0, p.rho0, p.rho0_g_over_b, p.inv_gamma)
-                        if wp.static(ddt == "molteni2009" and ddt_dbc):
-                            if fluid_b:
-                                ddt_a += ddt_molteni2009(rho_a, rho_b, dot_r_gradw, r2, p.eta2, m_b / rho_b, p.delta_h_c0)
-                        if wp.static(ddt == "fourtakas2019" and ddt_dbc):
-                            if fluid_b:
-                                ddt_a += ddt_fourtakas2019_dsph(rho_a, rho_b, xa[zc], x[b][zc], dot_r_gradw, r2, p.eta2,
-                                                                m_b / rho_b, p.delta_h_c0, p.rho0, p.rho0_g_over_b,
-                                                                p.inv_gamma)
         if wp.static(ddt_dbc):
             if walled == 0:
                 drho_a += ddt_a
-        if fluid_a:
-            if wp.static(dt_dsph):  # DualSPHysics: |dv/dt| without gravity, and the fastest fluid particle
-                wp.atomic_max(dt_terms, 0, wp.length(acc_a))
-                wp.atomic_max(dt_terms, 2, wp.length(va))
-            acc_a += p.gravity
-            if wp.static(not dt_dsph):
-                wp.atomic_max(dt_terms, 0, wp.length(acc_a))
-            wp.atomic_max(dt_terms, 1, visc_max)
-        if wp.static(dt_dsph):
-            if not fluid_a:
-                wp.atomic_max(dt_terms, 1, visc_max)
-        else:
-            wp.atomic_max(dt_terms, 2, c_a)
-        acc[a] = acc_a
+        acc[a] = add_dt_terms(acc_a, va, visc_max, c_a, fluid_a, p, dt_terms)
         drho[a] = drho_a
 
     return compute_interactions
@@ -191,8 +264,8 @@ def eos_kernel(dim: int, pressure_product: bool = False):
     Params = params_struct(dim)
 
     @wp.kernel
-    def particle_eos(rho: wp.array(dtype=wp.float64), p: Params, rhof: wp.array(dtype=float), prs: wp.array(dtype=float),
-                     cs: wp.array(dtype=float)):
+    def particle_eos(rho: wp.array(dtype=wp.float64), p: Params, rhof: wp.array(dtype=float),
+                     prs: wp.array(dtype=float), cs: wp.array(dtype=float)):
         i = wp.tid()
         r = rho[i]
         press, c = tait_state(r, wp.float64(p.rho0), wp.float64(p.b), wp.float64(p.c0), wp.float64(p.gamma))
