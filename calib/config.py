@@ -8,8 +8,6 @@ file first, then in the working directory, and stored absolute.
 
 from __future__ import annotations
 
-import difflib
-import typing
 from pathlib import Path
 from typing import Any, Literal
 
@@ -235,27 +233,16 @@ def _format(error: ValidationError) -> str:
     return "; ".join(parts)
 
 
-def _submodels(annotation) -> list[type[BaseModel]]:
-    """The models an annotation can hold (through Optional, list, dict)."""
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return [annotation]
-    return [m for arg in typing.get_args(annotation) for m in _submodels(arg)]
-
-
 def _known_keys(loc) -> str:
     """`` (did you mean 'x'? known here: ...)`` for an unknown key at ``loc``."""
-    models: list[type[BaseModel]] = [CalibConfig]
-    for part in loc[:-1]:
-        if isinstance(part, int):
-            continue
-        fields = [model.model_fields[part] for model in models if part in model.model_fields]
-        inner = [m for field in fields for m in _submodels(field.annotation)]
-        models = inner or models  # a dict key such as a parameter name keeps the value's model
-    known = sorted({name for model in models for name in model.model_fields})
+    # imported here: `import calib` loads nothing of sphwarp (sphwarp.config.keys itself needs only pydantic)
+    from sphwarp.config.keys import close_key, known_keys
+
+    known = known_keys(CalibConfig, loc)
     if not known:
         return ""
-    guess = difflib.get_close_matches(str(loc[-1]), known, n=1, cutoff=0.6)
-    return (f", did you mean '{guess[0]}'?" if guess else ", check its spelling") + f" (known here: {', '.join(known)})"
+    guess = close_key(loc[-1], known)
+    return (f", did you mean '{guess}'?" if guess else ", check its spelling") + f" (known here: {', '.join(known)})"
 
 
 def parse_config(data: dict[str, Any] | None, root: Path | None = None, import_evaluator: bool = True) -> CalibConfig:

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
+from .core.codes import CODE_EXCLUDED
 from .kernels.eos import pressure_tait_numpy
-from .neighbors.cell_list import CODE_EXCLUDED
 
 
 def next_multiple(t: float, interval: float) -> float:

@@ -49,7 +49,7 @@ class Solver:
         self.rho_half = wp.zeros(n, dtype=wp.float64, device=dev)
         self.acc = wp.zeros(n, dtype=vec, device=dev)
         self.drho = wp.zeros(n, dtype=float, device=dev)
-        self.prs = wp.zeros(n, dtype=float, device=dev)  # P / rho^2 of the current stage
+        self.pressure_term = wp.zeros(n, dtype=float, device=dev)  # P / rho^2 (or P: eos_kernel) of the stage
         self.cs = wp.zeros(n, dtype=float, device=dev)   # sound speed of the current stage
         self.rhof = wp.zeros(n, dtype=float, device=dev)  # float32 density of the current stage (pair loop)
         form = f.formulation
@@ -87,9 +87,10 @@ class Solver:
         """Rates into acc, drho and the dt maxima into `dt_terms` (default self.dt_terms), for arrays in the order of
         the last `_sort`."""
         m = self.model
-        wp.launch(self._eos, dim=m.particle_count, device=self.device, inputs=[rho, m.params, self.rhof, self.prs, self.cs])
+        wp.launch(self._eos, dim=m.particle_count, device=self.device,
+                  inputs=[rho, m.params, self.rhof, self.pressure_term, self.cs])
         wp.launch(self._interact, dim=m.particle_count, device=self.device,
-                  inputs=[xf, v, self.rhof, code, self.prs, self.cs, self.cells.cell_begin, m.params,
+                  inputs=[xf, v, self.rhof, code, self.pressure_term, self.cs, self.cells.cell_begin, m.params,
                           self.acc, self.drho, self.dt_terms if dt_terms is None else dt_terms])
 
     def step(self) -> None:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..neighbors.cell_list import CODE_EXCLUDED
+from ..core.codes import CODE_EXCLUDED
 from .base import Case
 
 #: Koshizuka & Oka (1996), water column 1 m wide and 2 m high: (t [s], front position [m]).

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.codes import CODE_EXCLUDED
 from ..kernels.eos import pressure_tait_numpy
-from ..neighbors.cell_list import CODE_EXCLUDED
 from .base import Case
 
 

@@ -7,15 +7,15 @@ CLI can print it and exit with code 2 instead of a traceback.
 from __future__ import annotations
 
 import copy
-import difflib
 import re
 import typing
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import yaml
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
+from .keys import close_key, known_keys, models_of
 from .schema import Config
 
 
@@ -167,24 +167,16 @@ def _format_error(origin: str, err: dict, overridden: Sequence[str] = ()) -> str
 _SUBKEY = re.compile(r"^([A-Za-z_]\w*): ")
 
 
+_UNION_TAGS = ("box", "tank", "polygon", "sine")  # the discriminated unions' tags in an error location
+
+
 def _is_union_tag(p) -> bool:
-    return isinstance(p, str) and p in ("box", "tank", "polygon", "sine")
+    return isinstance(p, str) and p in _UNION_TAGS
 
 
 def _close_key(loc) -> str | None:
     """The known key closest in spelling to the unknown last part of `loc` (None if none is close)."""
-    models: list = [Config]
-    for p in loc[:-1]:
-        if isinstance(p, int):
-            continue
-        if _is_union_tag(p):
-            models = [m for m in models if m.model_fields.get("type") and m.model_fields["type"].default == p] or models
-            continue
-        fields = [m.model_fields[p] for m in models if p in m.model_fields]
-        models = [m for f in fields for m in _models_of(f.annotation)]
-    known = sorted({name for m in models for name in m.model_fields})
-    match = difflib.get_close_matches(str(loc[-1]), known, n=1, cutoff=0.6)
-    return match[0] if match else None
+    return close_key(loc[-1], known_keys(Config, loc, _UNION_TAGS))
 
 
 def apply_override(raw: dict, dotted: str, value: Any) -> None:
@@ -234,7 +226,7 @@ def _check_schema_path(dotted: str, parts: list[str]) -> None:
         prefix = ".".join(parts[:i])
         if part.isdigit():
             continue
-        candidates = _models_of(model)
+        candidates = models_of(model)
         if not candidates:
             raise ConfigError(f"--set {dotted}: '{prefix}' is a value, not a section; use --set {prefix}=VALUE")
         if i > 0 and _is_list(model) and not parts[i - 1].isdigit():
@@ -245,8 +237,8 @@ def _check_schema_path(dotted: str, parts: list[str]) -> None:
             fields.update(m.model_fields)
         if part not in fields:
             known = ", ".join(sorted(fields))
-            guess = difflib.get_close_matches(part, sorted(fields), n=1, cutoff=0.6)
-            hint = f"; did you mean {'.'.join(parts[:i] + [guess[0]])}?" if guess else ""
+            guess = close_key(part, sorted(fields))
+            hint = f"; did you mean {'.'.join(parts[:i] + [guess])}?" if guess else ""
             raise ConfigError(f"--set {dotted}: unknown key '{part}'{hint} (known here: {known})")
         model = fields[part].annotation
 
@@ -256,16 +248,3 @@ def _is_list(annotation) -> bool:
     if typing.get_origin(annotation) is list:
         return True
     return any(_is_list(a) for a in typing.get_args(annotation) if a is not type(None) and not isinstance(a, str))
-
-
-def _models_of(annotation) -> list[type[BaseModel]]:
-    """The pydantic models an annotation can hold (through Optional, list, Union, Annotated)."""
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return [annotation]
-    out = []
-    for arg in getattr(annotation, "__args__", ()) or ():
-        out += _models_of(arg)
-    meta = getattr(annotation, "__metadata__", None)
-    if meta is not None and hasattr(annotation, "__origin__"):
-        out += _models_of(annotation.__origin__)
-    return out

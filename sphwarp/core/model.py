@@ -10,8 +10,9 @@ import warp as wp
 
 from ..config.schema import Config
 from ..device import use_fast_math
-from ..geometry.scene import TYPE_MOVING, Scene
+from ..geometry.scene import Scene
 from ..physics.formulation import Formulation
+from .codes import CODE_MOVING
 from .derived import Derived
 from .params import params_struct, vec_types
 
@@ -39,7 +40,7 @@ class Model:
         form = Formulation.of(cfg.physics)
         self.features = Features(cfg.dim, cfg.physics.kernel, cfg.physics.density_diffusion,
                                  form.tensile(cfg.physics.kernel, cfg.physics.tensile_correction),
-                                 bool(np.any(scene.types == TYPE_MOVING)), damping is not None,
+                                 bool(np.any(scene.types == CODE_MOVING)), damping is not None,
                                  use_fast_math(self.device), form)
         self.particle_count = len(scene.types)
         self.fluid_count = scene.n_fluid
@@ -59,7 +60,7 @@ class Model:
             self.table_disp = wp.array(disp, dtype=vecd, device=self.device)
             self.table_vel = wp.array(vel.astype(np.float32), dtype=vec, device=self.device)
             # Reference positions and body index of the moving particles only (they come last in scene order).
-            moving = np.flatnonzero(scene.types == TYPE_MOVING)
+            moving = np.flatnonzero(scene.types == CODE_MOVING)
             first = int(moving[0])
             if not np.array_equal(moving, np.arange(first, len(scene.types))):
                 raise ValueError("scene order: moving boundary particles must come last")

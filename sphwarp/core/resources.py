@@ -9,7 +9,7 @@ host while the scene is built. Bytes per particle, counted from the arrays the s
       State x2 (state + its cell-ordered copy, sphwarp.core.model):
         x f64 vec, xf f32 vec, v f32 vec, rho f64, code i32, pid i32  2 x 48 2 x 64
       solver scratch (sphwarp.solver): xf_half, v_half, acc f32 vec,
-        rho_half f64, drho, prs, cs, rhof f32                         48     60
+        rho_half f64, drho, pressure_term, cs, rhof f32               48     60
       cell list (sphwarp.neighbors.cell_list): keys, sorted_index 2n  16     16
       total                                                           160    204
     moving boundary particles add x0 f64 vec + body i32               20     28

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config.schema import Box, Config, Polygon, Tank
+from ..core.codes import CODE_FIXED, CODE_FLUID, CODE_MOVING
 from ..core.derived import Derived, derive
 from ..kernels.eos import density_from_pressure_numpy
 from .lattice import (
@@ -31,15 +32,13 @@ from .lattice import (
 from .motion import motion_from_config
 from .water_column import boundary_water_surface
 
-TYPE_FLUID, TYPE_FIXED, TYPE_MOVING = 0, 1, 2
-
 
 @dataclass
 class Scene:
     dim: int
     dp: float
     positions: np.ndarray            # (n, dim) [m]
-    types: np.ndarray                # (n,) int32: 0 fluid, 1 fixed boundary, 2 moving boundary
+    types: np.ndarray                # (n,) int32 particle codes (`ParticleCode`): FLUID, FIXED, MOVING
     body: np.ndarray                 # (n,) int32: motion index of moving particles, -1 otherwise
     density: np.ndarray              # (n,) [kg/m^3]
     motions: list = field(default_factory=list)
@@ -48,7 +47,7 @@ class Scene:
 
     @property
     def n_fluid(self) -> int:
-        return int(np.count_nonzero(self.types == TYPE_FLUID))
+        return int(np.count_nonzero(self.types == CODE_FLUID))
 
     @property
     def n_boundary(self) -> int:
@@ -147,7 +146,7 @@ def _assemble(cfg, b_tait, support, fluid_blocks, fixed, moving, motions, polys)
     fluid_bottom = min(lo[-1] for lo, _ in fluid_blocks)
     positions = np.concatenate([fluid, fixed, move_pts])
     n_f, n_s, n_m = len(fluid), len(fixed), len(move_pts)
-    types = np.concatenate([np.full(n_f, TYPE_FLUID), np.full(n_s, TYPE_FIXED), np.full(n_m, TYPE_MOVING)]).astype(np.int32)
+    types = np.concatenate([np.full(n_f, CODE_FLUID), np.full(n_s, CODE_FIXED), np.full(n_m, CODE_MOVING)]).astype(np.int32)
     body = np.concatenate([np.full(n_f + n_s, -1, np.int32), move_body]).astype(np.int32)
 
     ph = cfg.physics

@@ -14,22 +14,12 @@ grad_a W_ab = r_ab * F(|r_ab|) with r_ab = r_a - r_b; F is finite at r = 0 and n
 """
 
 
-import functools
 import math
+from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 import warp as wp
-
-KERNELS = ("cubic", "wendland")
-
-
-def kernel_sigma(kind: str, dim: int, h: float) -> float:
-    """Normalisation constant sigma of a kernel [1/m^dim]."""
-    if kind == "cubic":
-        return 10.0 / (7.0 * math.pi * h**2) if dim == 2 else 1.0 / (math.pi * h**3)
-    if kind == "wendland":
-        return 7.0 / (4.0 * math.pi * h**2) if dim == 2 else 21.0 / (16.0 * math.pi * h**3)
-    raise ValueError(f"unknown kernel '{kind}' (choose one of {KERNELS})")
 
 
 @wp.func
@@ -76,33 +66,84 @@ def wendland_grad_factor(r: float, inv_r: float, inv_h: float, sigma: float):
     return 0.0
 
 
-@functools.lru_cache(maxsize=None)
-def kernel_funcs(kind: str):
-    """(w(q, sigma), grad_factor(r, 1/r, 1/h, sigma)) Warp functions of a kernel."""
-    if kind == "cubic":
-        return cubic_w, cubic_grad_factor
-    if kind == "wendland":
-        return wendland_w, wendland_grad_factor
-    raise ValueError(f"unknown kernel '{kind}' (choose one of {KERNELS})")
+def cubic_sigma(dim: int, h: float) -> float:
+    """Cubic spline normalisation [1/m^dim]: 10 / (7 pi h^2) in 2D, 1 / (pi h^3) in 3D."""
+    return 10.0 / (7.0 * math.pi * h**2) if dim == 2 else 1.0 / (math.pi * h**3)
+
+
+def wendland_sigma(dim: int, h: float) -> float:
+    """Wendland C2 normalisation [1/m^dim]: 7 / (4 pi h^2) in 2D, 21 / (16 pi h^3) in 3D."""
+    return 7.0 / (4.0 * math.pi * h**2) if dim == 2 else 21.0 / (16.0 * math.pi * h**3)
 
 
 # ---------------------------------------------------------------------------------------------
-# NumPy references (tests, gauges on the host, diagnostics)
+# NumPy references (tests, gauges on the host, diagnostics): W / sigma and h dW/dr / sigma of q = r / h
+
+
+def cubic_w_numpy(q: np.ndarray) -> np.ndarray:
+    return np.where(q < 1.0, 1.0 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2.0, 0.25 * (2.0 - q) ** 3, 0.0))
+
+
+def cubic_dwdq_numpy(q: np.ndarray) -> np.ndarray:
+    return np.where(q < 1.0, -3.0 * q + 2.25 * q**2, np.where(q < 2.0, -0.75 * (2.0 - q) ** 2, 0.0))
+
+
+def wendland_w_numpy(q: np.ndarray) -> np.ndarray:
+    return np.where(q < 2.0, (1.0 - 0.5 * q) ** 4 * (2.0 * q + 1.0), 0.0)
+
+
+def wendland_dwdq_numpy(q: np.ndarray) -> np.ndarray:
+    return np.where(q < 2.0, -5.0 * q * (1.0 - 0.5 * q) ** 3, 0.0)
+
+
+@dataclass(frozen=True)
+class SmoothingKernel:
+    """One kernel: Warp functions w(q, sigma) and grad_factor(r, 1/r, 1/h, sigma), sigma(dim, h) and the NumPy
+    references w_numpy(q), dwdq_numpy(q) (W and h dW/dr over sigma)."""
+
+    w: Any
+    grad_factor: Any
+    sigma: Callable[[int, float], float]
+    w_numpy: Callable[[np.ndarray], np.ndarray]
+    dwdq_numpy: Callable[[np.ndarray], np.ndarray]
+
+
+SMOOTHING_KERNELS = {
+    "cubic": SmoothingKernel(cubic_w, cubic_grad_factor, cubic_sigma, cubic_w_numpy, cubic_dwdq_numpy),
+    "wendland": SmoothingKernel(wendland_w, wendland_grad_factor, wendland_sigma, wendland_w_numpy,
+                                wendland_dwdq_numpy),
+}
+KERNELS = tuple(SMOOTHING_KERNELS)
+
+
+def smoothing_kernel(kind: str) -> SmoothingKernel:
+    """The registered kernel of that name; ValueError naming the choices otherwise."""
+    try:
+        return SMOOTHING_KERNELS[kind]
+    except KeyError:
+        raise ValueError(f"unknown kernel '{kind}' (choose one of {KERNELS})") from None
+
+
+def kernel_sigma(kind: str, dim: int, h: float) -> float:
+    """Normalisation constant sigma of a kernel [1/m^dim]."""
+    return smoothing_kernel(kind).sigma(dim, h)
+
+
+def kernel_funcs(kind: str):
+    """(w(q, sigma), grad_factor(r, 1/r, 1/h, sigma)) Warp functions of a kernel."""
+    k = smoothing_kernel(kind)
+    return k.w, k.grad_factor
 
 
 def kernel_w_numpy(kind: str, dim: int, r: np.ndarray, h: float) -> np.ndarray:
     """W(r, h) evaluated with NumPy."""
     q = np.asarray(r, dtype=np.float64) / h
-    s = kernel_sigma(kind, dim, h)
-    if kind == "cubic":
-        return s * np.where(q < 1.0, 1.0 - 1.5 * q**2 + 0.75 * q**3, np.where(q < 2.0, 0.25 * (2.0 - q) ** 3, 0.0))
-    return s * np.where(q < 2.0, (1.0 - 0.5 * q) ** 4 * (2.0 * q + 1.0), 0.0)
+    k = smoothing_kernel(kind)
+    return k.sigma(dim, h) * k.w_numpy(q)
 
 
 def kernel_dwdr_numpy(kind: str, dim: int, r: np.ndarray, h: float) -> np.ndarray:
     """dW/dr evaluated with NumPy."""
     q = np.asarray(r, dtype=np.float64) / h
-    s = kernel_sigma(kind, dim, h)
-    if kind == "cubic":
-        return s / h * np.where(q < 1.0, -3.0 * q + 2.25 * q**2, np.where(q < 2.0, -0.75 * (2.0 - q) ** 2, 0.0))
-    return s / h * np.where(q < 2.0, -5.0 * q * (1.0 - 0.5 * q) ** 3, 0.0)
+    k = smoothing_kernel(kind)
+    return k.sigma(dim, h) / h * k.dwdq_numpy(q)

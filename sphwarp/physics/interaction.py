@@ -72,9 +72,9 @@ def momentum_pair_func(dim: int, kernel: str, tensile: bool, product: bool, visc
     w_func, _ = kernel_funcs(kernel)
 
     @wp.func
-    def momentum_pair(dot_vr: float, r2: float, fluid_b: bool, rho_a: float, rho_b: float, prs_a: float,
-                      c_a: float, prs: wp.array(dtype=float), cs: wp.array(dtype=float), b: int, p: Params):
-        prs_b = prs[b]
+    def momentum_pair(dot_vr: float, r2: float, fluid_b: bool, rho_a: float, rho_b: float, pterm_a: float,
+                      c_a: float, pressure_term: wp.array(dtype=float), cs: wp.array(dtype=float), b: int, p: Params):
+        pterm_b = pressure_term[b]
         mu = p.h * dot_vr / (r2 + p.eta2)  # Monaghan's mu_ab
         alpha = p.alpha
         if not fluid_b:  # a boundary neighbour
@@ -84,17 +84,17 @@ def momentum_pair_func(dim: int, kernel: str, tensile: bool, product: bool, visc
         else:
             pi_ab = viscosity_monaghan1992(mu, 0.5 * (c_a + cs[b]), 0.5 * (rho_a + rho_b), alpha)
         if wp.static(product):
-            pterm = (prs_a + prs_b) / (rho_a * rho_b) + pi_ab
+            pair_term = (pterm_a + pterm_b) / (rho_a * rho_b) + pi_ab
         else:
-            pterm = prs_a + prs_b + pi_ab
+            pair_term = pterm_a + pterm_b + pi_ab
         if wp.static(tensile):
             w_ab = w_func(wp.sqrt(r2) * p.inv_h, p.sigma)
             if wp.static(product):  # the EOS stage stored P: the correction takes P / rho^2
-                pterm += tensile_monaghan2000(prs_a / (rho_a * rho_a), prs_b / (rho_b * rho_b), w_ab,
+                pair_term += tensile_monaghan2000(pterm_a / (rho_a * rho_a), pterm_b / (rho_b * rho_b), w_ab,
                                                   p.inv_w_deltap)
             else:
-                pterm += tensile_monaghan2000(prs_a, prs_b, w_ab, p.inv_w_deltap)
-        return pterm
+                pair_term += tensile_monaghan2000(pterm_a, pterm_b, w_ab, p.inv_w_deltap)
+        return pair_term
 
     return momentum_pair
 
@@ -191,7 +191,7 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
     @as_kernel
     def compute_interactions(
         x: wp.array(dtype=vec), v: wp.array(dtype=vec), rho: wp.array(dtype=float), code: wp.array(dtype=wp.int32),
-        prs: wp.array(dtype=float), cs: wp.array(dtype=float), cell_begin: wp.array(dtype=wp.int32),
+        pressure_term: wp.array(dtype=float), cs: wp.array(dtype=float), cell_begin: wp.array(dtype=wp.int32),
         p: Params, acc: wp.array(dtype=vec), drho: wp.array(dtype=float), dt_terms: wp.array(dtype=float),
     ):
         a = wp.tid()
@@ -206,7 +206,7 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
         xa = x[a]
         va = v[a]
         rho_a = rho[a]
-        prs_a = prs[a]
+        pterm_a = pressure_term[a]
         c_a = cs[a]
         visc_max = float(0.0)
         ddt_a = float(0.0)  # density diffusion, held back while a boundary neighbour may still cancel it (ddt_dbc)
@@ -235,7 +235,7 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
                     dot_vr = wp.dot(vab, r)
                     visc_max = pair_dt_term(visc_max, dot_vr, r2, fluid_a, p)
                     if fluid_a:
-                        f_ab = momentum_pair(dot_vr, r2, fluid_b, rho_a, rho_b, prs_a, c_a, prs, cs, b, p)
+                        f_ab = momentum_pair(dot_vr, r2, fluid_b, rho_a, rho_b, pterm_a, c_a, pressure_term, cs, b, p)
                         acc_a -= m_b * f_ab * gradw
                         if wp.static(ddt != "none"):
                             if fluid_b:
@@ -259,21 +259,21 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
 def eos_kernel(dim: int, pressure_product: bool = False):
     """Per-particle Tait state before an interaction stage (paper Eq. 12-14), evaluated in float64 from
     the float64 density (`tait_state`) and stored in float32: rho itself (the pair loop's copy),
-    prs = P / rho^2 (P itself with `pressure_product`, DualSPHysics's (P_a + P_b) / (rho_a rho_b)) and c.
+    pressure_term = P / rho^2 (P itself with `pressure_product`, DualSPHysics's (P_a + P_b) / (rho_a rho_b)) and c.
     The pair loop reads them instead of evaluating a power per pair."""
     Params = params_struct(dim)
 
     @wp.kernel
     def particle_eos(rho: wp.array(dtype=wp.float64), p: Params, rhof: wp.array(dtype=float),
-                     prs: wp.array(dtype=float), cs: wp.array(dtype=float)):
+                     pressure_term: wp.array(dtype=float), cs: wp.array(dtype=float)):
         i = wp.tid()
         r = rho[i]
         press, c = tait_state(r, wp.float64(p.rho0), wp.float64(p.b), wp.float64(p.c0), wp.float64(p.gamma))
         rhof[i] = float(r)
         if wp.static(pressure_product):
-            prs[i] = float(press)
+            pressure_term[i] = float(press)
         else:
-            prs[i] = float(press / (r * r))
+            pressure_term[i] = float(press / (r * r))
         cs[i] = float(c)
 
     return particle_eos
