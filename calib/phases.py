@@ -146,7 +146,8 @@ def run_phase2(config: CalibConfig, training: History, real: History, seed: int)
         len(training),
         ", ".join(f"{k} {v:.2%}" for k, v in loo.items()),
     )
-    problem = SurrogateProblem(space, models, failure_model, known_rejections(EvaluatorSpec.from_config(config), space.names))
+    rejections = known_rejections(EvaluatorSpec.from_config(config), space.names)
+    problem = SurrogateProblem(space, models, failure_model, rejections)
     algorithm = make_nsga2(s.population, space.sobol(s.population, seed), config.phase1)
     result = minimize(problem, algorithm, ("n_gen", s.generations), seed=seed, verbose=False)
     opt = result.opt

@@ -159,7 +159,7 @@ def _check_blocks(cfg) -> None:
         for j, b in enumerate(cfg.fluid[:i]):
             lo = [max(p, q) for p, q in zip(a.min, b.min)]
             hi = [min(p, q) for p, q in zip(a.max, b.max)]
-            if all(h - l > tol for l, h in zip(lo, hi)):
+            if all(h - lo_k > tol for lo_k, h in zip(lo, hi)):
                 raise ValueError(f"fluid[{i}]: overlaps fluid[{j}] in {_extent_box(lo, hi)}, where both would place "
                                  "particles (doubled mass and pressure); shrink or move one block so that they only "
                                  "touch, or merge them into one")
@@ -167,7 +167,7 @@ def _check_blocks(cfg) -> None:
         lo, hi = boundary_extent(b, d)
         out = [k for k in range(d) if lo[k] is not None and (lo[k] < dom.min[k] - tol or hi[k] > dom.max[k] + tol)]
         if out:
-            need_lo = [min(l, m) if l is not None else m for l, m in zip(lo, dom.min)]
+            need_lo = [min(lo_k, m) if lo_k is not None else m for lo_k, m in zip(lo, dom.min)]
             need_hi = [max(h, m) if h is not None else m for h, m in zip(hi, dom.max)]
             what = ("the tank's inner faces span" if b.type == "tank" else
                     f"the {b.type} spans" if b.motion is None else f"the {b.type}, with the motion's sweep, spans")
@@ -249,7 +249,8 @@ def _check_flume(cfg) -> None:
         bottom = max(0.0, (p.x - f.length) * f.beach_slope)
         crest = f.depth + 0.5 * w.H
         if not bottom < p.z < crest:
-            raise ValueError(f"gauges.probes[{k}].z: {p.z:g} m is {'above the crests' if p.z >= crest else 'in the bottom'}"
+            where = 'above the crests' if p.z >= crest else 'in the bottom'
+            raise ValueError(f"gauges.probes[{k}].z: {p.z:g} m is {where}"
                              f" at x = {p.x:g} m, where the water spans z = {bottom:.4g} to {crest:.4g} m (crests "
                              f"d + H/2); give a height in that range (below d - H/2 = {f.depth - 0.5 * w.H:.4g} m for "
                              "whole series)")

@@ -59,7 +59,8 @@ class Physics(_Strict):
     )
     h_swl: Optional[float] = Field(
         None, gt=0.0,
-        description="still-water depth used for c0 [m]; default: height of the fluid (top minus bottom of the fluid blocks)",
+        description="still-water depth used for c0 [m]; default: height of the fluid (top minus bottom of the fluid "
+                    "blocks)",
     )
     rho0: float = Field(1000.0, gt=0.0, description="reference density [kg/m^3]")
     gamma: float = Field(7.0, gt=1.0, le=15.0, description="polytropic exponent of the Tait equation of state [-]")
@@ -88,8 +89,9 @@ class Physics(_Strict):
     )
     formulation: Literal["sphwarp", "dualsphysics"] = Field(
         "sphwarp",
-        description="pair terms and step: sphwarp (docs/physics.md: P_a/rho_a^2 + P_b/rho_b^2, local sound speeds, Eq. 17 "
-                    "as printed) or dualsphysics (DualSPHysics 5.4's choices, each listed in docs/formulations.md)",
+        description="pair terms and step: sphwarp (docs/physics.md: P_a/rho_a^2 + P_b/rho_b^2, local sound speeds, "
+                    "Eq. 17 as printed) or dualsphysics (DualSPHysics 5.4's choices, each listed in "
+                    "docs/formulations.md)",
     )
     dualsphysics_terms: Optional[list[Literal[
         "continuity_density_ratio", "pressure_product", "viscosity_c0", "timestep", "tensile_cubic", "ddt_dbc",
@@ -115,9 +117,9 @@ class Physics(_Strict):
         if "tensile_cubic" in terms and self.tensile_correction is not None:
             if self.tensile_correction != (self.kernel == "cubic"):
                 raise ValueError(
-                    f"physics.tensile_correction = {self.tensile_correction} contradicts DualSPHysics's rule (on with the "
-                    f"cubic spline, off with Wendland; kernel here: {self.kernel}); leave tensile_correction out, or "
-                    "choose physics.formulation: sphwarp (or drop tensile_cubic from physics.dualsphysics_terms)")
+                    f"physics.tensile_correction = {self.tensile_correction} contradicts DualSPHysics's rule (on with "
+                    f"the cubic spline, off with Wendland; kernel here: {self.kernel}); leave tensile_correction out, "
+                    "or choose physics.formulation: sphwarp (or drop tensile_cubic from physics.dualsphysics_terms)")
         return self
 
 
@@ -126,7 +128,8 @@ class Physics(_Strict):
 
 
 class Motion(_Strict):
-    """Prescribed rigid translation of a boundary: displacement(t) = ramp(t) * A * sin(2 pi t / T + phase) * direction."""
+    """Prescribed rigid translation of a boundary:
+    displacement(t) = ramp(t) * A * sin(2 pi t / T + phase) * direction."""
 
     type: Literal["sine"] = Field("sine", description="motion law; the wave-flume piston adds its own")
     amplitude: float = Field(..., ge=0.0, description="displacement amplitude [m]")
@@ -223,12 +226,14 @@ class Wave(_Strict):
     T: Optional[float] = Field(None, gt=0.0, description="wave period [s] (give T or L)")
     L: Optional[float] = Field(None, gt=0.0, description="wavelength [m] from linear dispersion (give T or L)")
     theory: Literal["stokes2", "stokes3"] = Field(
-        "stokes2", description="theory the gauges are compared with: Stokes 2nd order (Eq. 1) or 3rd order (Fenton 1985)"
+        "stokes2",
+        description="theory the gauges are compared with: Stokes 2nd order (Eq. 1) or 3rd order (Fenton 1985)",
     )
     generation: Literal["linear", "madsen2"] = Field(
         "madsen2", description="piston law: first order (Biesel) or second order after Madsen (1971)"
     )
-    ramp_periods: float = Field(2.0, ge=0.0, le=50.0, description="half-cosine start-up ramp of the piston [wave periods]")
+    ramp_periods: float = Field(2.0, ge=0.0, le=50.0,
+                                description="half-cosine start-up ramp of the piston [wave periods]")
     phase: float = Field(0.0, description="piston phase delta in X = S/2 sin(omega t + delta) [rad]")
 
     @model_validator(mode="after")
@@ -329,7 +334,8 @@ class Objectives(_Strict):
         None, min_length=2, max_length=2,
         description="[t0, t1] of F_T [s]; default: developed waves at x_bar until reflections or tmax",
     )
-    t_bar: Optional[float] = Field(None, gt=0.0, description="time of the F_S profile [s]; default: the widest clean window")
+    t_bar: Optional[float] = Field(None, gt=0.0,
+                                   description="time of the F_S profile [s]; default: the widest clean window")
     x_window: Optional[list[float]] = Field(
         None, min_length=2, max_length=2, description="[x0, x1] of F_S [m]; default: developed, reflection-free range"
     )

@@ -103,7 +103,8 @@ def physics_warnings(cfg: Config, d: Derived) -> list[str]:
         if cfg.flume.depth - fill > 0.05 * cfg.dp:
             n = round(cfg.flume.depth / cfg.dp)
             out.append(f"dp = {cfg.dp:g} m does not divide the depth {cfg.flume.depth:g} m: the particles fill "
-                       f"{fill / cfg.dp:.0f} layers, still water at {fill:.4f} m ({1e3 * (cfg.flume.depth - fill):.1f} mm "
+                       f"{fill / cfg.dp:.0f} layers, still water at {fill:.4f} m "
+                       f"({1e3 * (cfg.flume.depth - fill):.1f} mm "
                        f"low; gauges measure from it); dp = {cfg.flume.depth / n:.6g} m fills the depth exactly")
     if cfg.physics.kernel == "cubic" and ratio > 1.5:
         out.append(f"cubic spline with h = {ratio:.2f} dp (coefh {cfg.physics.coefh}): past its pairing limit "

@@ -109,7 +109,8 @@ class Model:
         p.motion_t0, p.motion_inv_dt, p.motion_samples = 0.0, 1.0, 2
         p.moving_start = 0
         damping = cfg.flume.damping if cfg.flume is not None else None
-        p.damp_x0, p.damp_x1, p.damp_beta = (damping.x_start, damping.x_end, damping.beta_max) if damping else (0.0, 1.0, 0.0)
+        p.damp_x0, p.damp_x1, p.damp_beta = ((damping.x_start, damping.x_end, damping.beta_max) if damping
+                                             else (0.0, 1.0, 0.0))
         return p
 
     @property

@@ -91,7 +91,8 @@ def estimate_particles(cfg, layout=None) -> tuple[int, int, int, int]:
         beach_wet = 0.5 * f.depth * (f.depth / f.beach_slope)
         fluid = max(0, _count([0.0, 0.0], [lay.x_end, f.depth], dp) - math.floor(beach_wet / dp**2))
         fixed = (_count([-0.75 * lay.stroke - L * dp, -L * dp], [lay.x_end + L * dp, 0.0], dp)
-                 + _polygon_count(lay.beach.tolist(), dp, L) + _count([lay.x_end, 0.0], [lay.x_end + L * dp, lay.top], dp))
+                 + _polygon_count(lay.beach.tolist(), dp, L)
+                 + _count([lay.x_end, 0.0], [lay.x_end + L * dp, lay.top], dp))
         moving = _count([-L * dp, 0.0], [0.0, lay.top], dp)
         return fluid, fixed, moving, math.ceil(cfg.tmax / (lay.period / 1000.0)) + 3
     fluid = sum(_count(b.min, b.max, dp) for b in cfg.fluid)
@@ -168,10 +169,11 @@ def check_resources(cfg, derived, device=None, host_available: int | None = None
     grid = " x ".join(str(c) if c < 1e6 else f"{c:.3g}" for c in derived.cells)
     keys = "flume.length / flume.depth" if cfg.flume is not None else "domain"
     if est.particles > INT32_MAX:
-        raise ResourceError(f"dp: {cfg.dp:g} m gives ~{est.particles:.3g} particles, more than the {INT32_MAX:.3g} that "
-                            "int32 indices address; use a larger dp")
+        raise ResourceError(f"dp: {cfg.dp:g} m gives ~{est.particles:.3g} particles, more than the "
+                            f"{INT32_MAX:.3g} that int32 indices address; use a larger dp")
     if est.cells > INT32_MAX:
-        raise ResourceError(f"domain: the cell grid of {grid} = {est.cells:.3g} cells of 2h = {derived.cell_size:.3g} m "
+        raise ResourceError(f"domain: the cell grid of {grid} = {est.cells:.3g} cells of 2h = "
+                            f"{derived.cell_size:.3g} m "
                             f"exceeds the {INT32_MAX:.3g} that int32 indices address; shrink the {keys} or use a "
                             "larger dp")
     on_cpu = not getattr(device, "is_cuda", False)
@@ -198,7 +200,8 @@ def check_resources(cfg, derived, device=None, host_available: int | None = None
         else:
             dev_what = f"memory of {device.alias}"
         if device_available and est.device_bytes > device_available:
-            raise ResourceError(f"{lead}: the run needs ~{_gb(est.device_bytes)} on {device.alias} for {what}, more than "
+            raise ResourceError(f"{lead}: the run needs ~{_gb(est.device_bytes)} on {device.alias} for {what}, "
+                                f"more than "
                                 f"the {_gb(device_available)} {dev_what}; {fix}, or run on a larger GPU")
     return est
 

@@ -146,7 +146,8 @@ def _assemble(cfg, b_tait, support, fluid_blocks, fixed, moving, motions, polys)
     fluid_bottom = min(lo[-1] for lo, _ in fluid_blocks)
     positions = np.concatenate([fluid, fixed, move_pts])
     n_f, n_s, n_m = len(fluid), len(fixed), len(move_pts)
-    types = np.concatenate([np.full(n_f, CODE_FLUID), np.full(n_s, CODE_FIXED), np.full(n_m, CODE_MOVING)]).astype(np.int32)
+    types = np.concatenate([np.full(n_f, CODE_FLUID), np.full(n_s, CODE_FIXED),
+                            np.full(n_m, CODE_MOVING)]).astype(np.int32)
     body = np.concatenate([np.full(n_f + n_s, -1, np.int32), move_body]).astype(np.int32)
 
     ph = cfg.physics

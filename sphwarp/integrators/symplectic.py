@@ -1,14 +1,17 @@
-"""Symplectic position-Verlet integration (Leimkuhler et al. 1996; paper Eq. 15–16) and the variable time step (Eq. 17).
+"""Symplectic position-Verlet integration (Leimkuhler et al. 1996; paper Eq. 15–16) and the variable time step
+(Eq. 17).
 
-Predictor (rates at step n):      r^{n+1/2} = r^n + dt/2 v^n,  v^{n+1/2} = v^n + dt/2 a^n,  rho^{n+1/2} = rho^n + dt/2 (drho/dt)^n
+Predictor (rates at step n):      r^{n+1/2} = r^n + dt/2 v^n,  v^{n+1/2} = v^n + dt/2 a^n,
+                                  rho^{n+1/2} = rho^n + dt/2 (drho/dt)^n
 Corrector (rates at n+1/2):       v^{n+1} = v^n + dt a^{n+1/2},  r^{n+1} = r^n + dt (v^n + v^{n+1}) / 2,
                                   rho^{n+1} = rho^n (2 - eps) / (2 + eps),  eps = -(drho/dt)^{n+1/2} / rho^{n+1/2} dt
 (the density form of DualSPHysics). Density is stored and updated in float64: a wave's density change
 per step (~1e-4 kg/m^3 at H/dp 10) is below float32's resolution at 1000 kg/m^3 (6e-5), and in float32
-(2 - eps) / (2 + eps) rounds to 1 for |eps| < 1.2e-7, so the slow part of the continuity equation was lost. Boundary particles (DBC) integrate density only, never below rho0, and
-take their positions and velocities from their prescribed motion (tables indexed by the particle's
-original index `pid`: the arrays are in cell order). Positions are integrated in float64
-(a 15 m flume in float32 would lose ~1e-6 m per step) and copied to float32 for the interactions.
+(2 - eps) / (2 + eps) rounds to 1 for |eps| < 1.2e-7, so the slow part of the continuity equation was lost.
+Boundary particles (DBC) integrate density only, never below rho0, and take their positions and velocities from
+their prescribed motion (tables indexed by the particle's original index `pid`: the arrays are in cell order).
+Positions are integrated in float64 (a 15 m flume in float32 would lose ~1e-6 m per step) and copied to float32
+for the interactions.
 
 Time step (Monaghan 1999, Eq. 17), computed on the device after each step for the next one from the
 maxima of both stages:  dt = CFL min(dt_f, dt_cv),  dt_f = sqrt(h / max_a |f_a|),
@@ -118,8 +121,8 @@ def predictor_kernel(dim: int, moving: bool, exclusion_dsph: bool = False):
 
     @wp.kernel
     def integrate_predictor(
-        x: wp.array(dtype=vecd), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64), code: wp.array(dtype=wp.int32),
-        acc: wp.array(dtype=vec), drho: wp.array(dtype=float),
+        x: wp.array(dtype=vecd), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64),
+        code: wp.array(dtype=wp.int32), acc: wp.array(dtype=vec), drho: wp.array(dtype=float),
         dt_arr: wp.array(dtype=float), time: wp.array(dtype=wp.float64), p: Params,
         pid: wp.array(dtype=wp.int32), x0: wp.array(dtype=vecd), body: wp.array(dtype=wp.int32),
         table_disp: wp.array(dtype=vecd), table_vel: wp.array(dtype=vec),
@@ -277,7 +280,8 @@ def finish_step_kernel(dim: int, dt_dsph: bool = False):
 
 
 @functools.lru_cache(maxsize=None)
-def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: bool = False, exclusion_dsph: bool = False):
+def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: bool = False,
+                       exclusion_dsph: bool = False):
     """(predictor, corrector, finish_step) kernels for a dimension, with or without moving boundaries
     and a velocity-damping zone (v <- v exp(-beta(x) dt), beta = beta_max xi^2, xi the position in the zone);
     `dt_dsph` and `exclusion_dsph` select DualSPHysics's time step and exclusion rules."""

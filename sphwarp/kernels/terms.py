@@ -46,7 +46,8 @@ def tensile_monaghan2000(prs_a: float, prs_b: float, w: float, inv_w_deltap: flo
 
 
 @wp.func
-def ddt_molteni2009(rho_a: float, rho_b: float, dot_r_gradw: float, r2: float, eta2: float, vol_b: float, delta_h_c0: float):
+def ddt_molteni2009(rho_a: float, rho_b: float, dot_r_gradw: float, r2: float, eta2: float, vol_b: float,
+                    delta_h_c0: float):
     """Density diffusion of Molteni & Colagrossi (2009) [kg/(m^3 s)]:
 
     D_a = delta h c0 sum_b 2 (rho_b - rho_a) (r_ba . grad_a W_ab) / (r_ab^2 + eta^2) V_b, with r_ba = -r_ab
@@ -56,7 +57,8 @@ def ddt_molteni2009(rho_a: float, rho_b: float, dot_r_gradw: float, r2: float, e
 
 @wp.func
 def ddt_fourtakas2019(rho_a: float, rho_b: float, z_a: float, z_b: float, dot_r_gradw: float, r2: float,
-                      eta2: float, vol_b: float, delta_h_c0: float, rho0: float, rho0_g_over_b: float, inv_gamma: float):
+                      eta2: float, vol_b: float, delta_h_c0: float, rho0: float, rho0_g_over_b: float,
+                      inv_gamma: float):
     """Density diffusion of Fourtakas et al. (2019): Molteni's term applied to the dynamic density only.
 
     (rho_b - rho_a) is replaced by (rho_b - rho_a) + rho^H_ab, with the hydrostatic difference

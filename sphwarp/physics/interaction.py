@@ -10,9 +10,10 @@ For every active particle a (one thread each) and every neighbour b within 2h (c
 The Tait state P/rho^2 and c of every particle is computed once per stage (`eos_kernel`), not per pair.
 Particles are stored in cell order (see `sphwarp.neighbors.reorder`), one thread per slot; the
 neighbours of a row of cells are one contiguous range of slots. Fluid and boundary particles are
-told apart by their code (0 fluid), not by index. Boundary particles (DBC, Crespo et al. 2007) interact with fluid neighbours only and get just the
-continuity term; fluid particles interact with fluid and boundary neighbours. Kernels are generated
-per feature set (dimension, kernel, density diffusion, formulation): what a scene does not use is not compiled.
+told apart by their code (0 fluid), not by index. Boundary particles (DBC, Crespo et al. 2007) interact with fluid
+neighbours only and get just the continuity term; fluid particles interact with fluid and boundary neighbours.
+Kernels are generated per feature set (dimension, kernel, density diffusion, formulation): what a scene does not use
+is not compiled.
 
 The `dualsphysics` formulation (`sphwarp.physics.formulation`, each choice a switch) changes, in this stage:
 continuity sum_b m_b v_ab . grad_a W_ab rho_a / rho_b; momentum (P_a + P_b) / (rho_a rho_b) (the EOS stage then

@@ -1,9 +1,9 @@
 """Wave theory for the numerical wave flume: NumPy only, SI units, vectorised over x, t.
 
 Linear dispersion; Stokes second-order (paper Eq. 1) and third-order (Fenton 1985)
-elevation; second-order orbital velocity and a closed flume's return current; the Ursell number (Eq. 2) and validity checks; piston wavemaker motion from
-the Biesel transfer function (Eq. 3), first order and second order after Madsen (1971); the error measures of
-the objectives F_S / F_T (normalisers, least-squares phase).
+elevation; second-order orbital velocity and a closed flume's return current; the Ursell number (Eq. 2) and
+validity checks; piston wavemaker motion from the Biesel transfer function (Eq. 3), first order and second order
+after Madsen (1971); the error measures of the objectives F_S / F_T (normalisers, least-squares phase).
 """
 
 from .dispersion import (

@@ -128,8 +128,10 @@ def stokes2_velocity(x, z, t, H, T, d, phase=0.0, current=0.0, g=GRAVITY):
     theta = _phase(k, x, t, T, phase)
     zd = k * (np.asarray(z, dtype=float) + d)
     s1, s4 = np.sinh(k * d), np.sinh(k * d) ** 4
-    u = a * omega * np.cosh(zd) / s1 * np.cos(theta) + 0.75 * a**2 * omega * k * np.cosh(2 * zd) / s4 * np.cos(2 * theta)
-    w = a * omega * np.sinh(zd) / s1 * np.sin(theta) + 0.75 * a**2 * omega * k * np.sinh(2 * zd) / s4 * np.sin(2 * theta)
+    u = (a * omega * np.cosh(zd) / s1 * np.cos(theta)
+         + 0.75 * a**2 * omega * k * np.cosh(2 * zd) / s4 * np.cos(2 * theta))
+    w = (a * omega * np.sinh(zd) / s1 * np.sin(theta)
+         + 0.75 * a**2 * omega * k * np.sinh(2 * zd) / s4 * np.sin(2 * theta))
     return u + current, w
 
 

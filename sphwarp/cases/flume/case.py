@@ -89,7 +89,8 @@ class FlumeCase(Case):
     def _windows(self) -> Windows:
         o, tmax = self.cfg.objectives, self.cfg.tmax
         x_bar = o.x_bar if o.x_bar is not None else self.cfg.flume.length / 3.0
-        t0, t1 = o.t_window if o.t_window is not None else (float(self.t_dev(x_bar)), float(min(self.t_ref(x_bar), tmax)))
+        t0, t1 = o.t_window if o.t_window is not None else (float(self.t_dev(x_bar)),
+                                                             float(min(self.t_ref(x_bar), tmax)))
         x0 = o.x_window[0] if o.x_window is not None else min(self.L, 2.0 * self.d)
         t_r = self.cfg.wave.ramp_periods * self.T
         if o.t_bar is not None:

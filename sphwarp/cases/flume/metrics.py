@@ -24,8 +24,8 @@ calibration ranks its designs the same under both. Every run reports all six com
 orders (`metrics.by_convention`) and the paper's as F_S_paper / F_T_paper.
 
 **The paper's convention is height/piston** (`PAPER_CONVENTION`). Eq. 23–24 compare eta^SPH and eta at the same
-(x, t), with no fit described: the piston phase. A wave that is exactly third-order Stokes (which sphwarp's Wendland wave
-of this steepness comes close to: its fitted k, 3.087–3.099 1/m at H/dp 4–10, is Fenton's closed-flume 3.088,
+(x, t), with no fit described: the piston phase. A wave that is exactly third-order Stokes (which sphwarp's Wendland
+wave of this steepness comes close to: its fitted k, 3.087–3.099 1/m at H/dp 4–10, is Fenton's closed-flume 3.088,
 not Eq. 1's pi) scored against Eq. 1 over the default windows of configs/flume/stokes2_paper.yaml (H 0.1 m,
 L 2 m, d 1.2 m; F_S at t_bar 19.1 s over x in [2.0, 13.0] m, F_T at x_bar 5 m over t in [10.1, 20] s) gives
                        F_S     F_T
@@ -197,7 +197,8 @@ def objective_metrics(case: FlumeCase) -> dict:
     paper's convention, the config's theory), by_theory (the config's convention), by_convention
     ("<normaliser>/<phase>" -> "stokes<n>" -> F_S, F_T) and the fitted phase shifts [rad]."""
     o = case.cfg.objectives
-    scores = {(which, n, phase): window_scores(case, which, n, phase) for which in "ST" for n in (2, 3) for phase in PHASES}
+    scores = {(which, n, phase): window_scores(case, which, n, phase)
+              for which in "ST" for n in (2, 3) for phase in PHASES}
 
     def value(which, n, normaliser, phase):
         s = scores[(which, n, phase)][0]

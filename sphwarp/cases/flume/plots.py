@@ -38,8 +38,9 @@ def plot_flume(case: FlumeCase, out_dir: Path, metrics: dict) -> Path:
     title = "profile"
     if case.record.profiles:
         tp, ep = case.record.profile_near(w.t_bar)
-        _against_theory(axes[1], case.record.profile_x, case.theory(case.record.profile_x, tp), ep, (w.x0, w.x1), "F_S window",
-                        order, case.theory(case.record.profile_x, tp, other), other)
+        px = case.record.profile_x
+        _against_theory(axes[1], px, case.theory(px, tp), ep, (w.x0, w.x1), "F_S window",
+                        order, case.theory(px, tp, other), other)
         title = f"profile at t = {tp:.2f} s" + (f", F_S = {fs:.3f} ({conv})" if fs is not None else "")
     _label(axes[1], title, "x [m]", "upper right")
     ax = axes[2]
@@ -54,8 +55,9 @@ def plot_flume(case: FlumeCase, out_dir: Path, metrics: dict) -> Path:
     for ax, (name, x) in zip(axes[3:], extra):
         t, eta = (np.asarray(a) for a in case.record.series.get(name, ([], [])))
         if len(t):  # developed and before the beach's reflection returns, as for F_T
-            _against_theory(ax, t, case.theory(x, t), eta, (float(case.t_dev(x)), float(min(case.t_ref(x), case.cfg.tmax))),
-                            "developed, no reflection", order, case.theory(x, t, other), other)
+            window = (float(case.t_dev(x)), float(min(case.t_ref(x), case.cfg.tmax)))
+            _against_theory(ax, t, case.theory(x, t), eta, window, "developed, no reflection", order,
+                            case.theory(x, t, other), other)
         _label(ax, f"gauge {name} at x = {x:.2f} m ({x / case.cfg.flume.length:.2f} of the flume length)", "t [s]",
                "upper left")
     fig.tight_layout()

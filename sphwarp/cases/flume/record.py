@@ -55,7 +55,8 @@ class FlumeRecord:
         if gauges is not None:
             rec.point_names = list(gauges.groups)
             rec.point_x = [float(g.attrs["x"]) for g in gauges.groups.values()]
-            rec.series = {n: (list(g.datasets["time"]), list(g.datasets["elevation"])) for n, g in gauges.groups.items()}
+            rec.series = {n: (list(g.datasets["time"]), list(g.datasets["elevation"]))
+                          for n, g in gauges.groups.items()}
         if "height_gauges" in tree.groups:
             h = tree.groups["height_gauges"].datasets
             rec.height_x = h["x"]
