@@ -79,9 +79,7 @@ def main(argv=None) -> int:
               f"| {fmt(r['F_S_paper_stokes2'], '.3f')}/{fmt(r['F_T_paper_stokes2'], '.3f')} "
               f"| {fmt(r['F_S_paper_stokes3'], '.3f')}/{fmt(r['F_T_paper_stokes3'], '.3f')} | {fmt(r['H_1L'], '.4f')} | {fmt(r['H_3L'], '.4f')} "
               f"| {fmt(r['H_5L'], '.4f')} | {r['status']} |")
-    if args.json:
-        Path(args.json).write_text(json.dumps(rows, indent=2))
-    return 0
+    return 0  # the JSON file was written after every row
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ import warp as wp
 from ..core.codes import CODE_FLUID
 from ..core.params import params_struct, vec_types
 from ..kernels.smoothing import kernel_funcs
-from ..neighbors.cell_list import cell_range_func
+from ..neighbors.cell_list import cell_rows_funcs
 
 wp.set_module_options({"enable_backward": False})  # forward-only kernels: no adjoints generated
 
@@ -30,7 +30,7 @@ def probe_kernel(dim: int, kernel: str):
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
     w_func, _ = kernel_funcs(kernel)
-    neighbor_cell_range = cell_range_func(dim)
+    neighbor_rows, row_start, row_end = cell_rows_funcs(dim)
 
     @wp.kernel
     def sample_probes(x: wp.array(dtype=vec), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64),
@@ -40,23 +40,21 @@ def probe_kernel(dim: int, kernel: str):
                       cov_out: wp.array(dtype=float)):
         g = wp.tid()
         pt = points[g]
-        xlo, xhi, ylo, yhi, zlo, zhi = neighbor_cell_range(pt, p)
         s_w = float(0.0)
         s_v = vec()
         s_p = float(0.0)
-        for cz in range(zlo, zhi + 1):
-            for cy in range(ylo, yhi + 1):
-                row = p.nx * (cy + p.ny * cz)
-                for s in range(cell_begin[row + xlo], cell_begin[row + xhi + 1]):
-                    b = sorted_index[s]
-                    r = pt - x[b]
-                    r2 = wp.dot(r, r)
-                    if r2 < p.support2 and code[b] == CODE_FLUID:
-                        rho_b = float(rho[b])
-                        wv = p.mass_fluid / rho_b * w_func(wp.sqrt(r2) / p.h, p.sigma)
-                        s_w += wv
-                        s_v += wv * v[b]
-                        s_p += wv * p.b * (wp.pow(rho_b / p.rho0, p.gamma) - 1.0)
+        rows = neighbor_rows(pt, p)
+        for k in range(rows.count):
+            for s in range(row_start(cell_begin, rows, k, p), row_end(cell_begin, rows, k, p)):
+                b = sorted_index[s]
+                r = pt - x[b]
+                r2 = wp.dot(r, r)
+                if r2 < p.support2 and code[b] == CODE_FLUID:
+                    rho_b = float(rho[b])
+                    wv = p.mass_fluid / rho_b * w_func(wp.sqrt(r2) / p.h, p.sigma)
+                    s_w += wv
+                    s_v += wv * v[b]
+                    s_p += wv * p.b * (wp.pow(rho_b / p.rho0, p.gamma) - 1.0)
         cov_out[g] = s_w
         if s_w >= min_coverage:
             vel_out[g] = s_v / s_w

@@ -40,7 +40,7 @@ import warp as wp
 from ..core.codes import CODE_FLUID
 from ..core.params import params_struct, vec_types
 from ..kernels.smoothing import kernel_funcs, kernel_sigma
-from ..neighbors.cell_list import cell_range_func
+from ..neighbors.cell_list import cell_rows_funcs
 
 wp.set_module_options({"enable_backward": False})  # forward-only kernels: no adjoints generated
 
@@ -93,7 +93,7 @@ def sample_line_kernel(dim: int, kernel: str, dsph: bool = False):
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
     w_func, _ = kernel_funcs(kernel)
-    neighbor_cell_range = cell_range_func(dim)
+    neighbor_rows, row_start, row_end = cell_rows_funcs(dim)
     zc = dim - 1
     sigma_unit_h = kernel_sigma(kernel, dim, 1.0)  # sigma * h^dim of the gauge's kernel
 
@@ -116,23 +116,21 @@ def sample_line_kernel(dim: int, kernel: str, dsph: bool = False):
                 sigma = sigma / p.h
         else:
             sigma = p.sigma
-        xlo, xhi, ylo, yhi, zlo, zhi = neighbor_cell_range(pt, p)
         total = float(0.0)
-        for cz in range(zlo, zhi + 1):
-            for cy in range(ylo, yhi + 1):
-                row = p.nx * (cy + p.ny * cz)
-                for s in range(cell_begin[row + xlo], cell_begin[row + xhi + 1]):
-                    b = sorted_index[s]
-                    if code[b] == CODE_FLUID:
-                        r = pt - x[b]
-                        r2 = wp.dot(r, r)
-                        if wp.static(dsph):
-                            if r2 <= p.support2 and r2 >= wp.static(_DSPH_ALMOSTZERO):
-                                w = w_func(wp.sqrt(r2) / p.h, sigma)
-                                total += p.mass_fluid * (p.mass_fluid / float(rho[b])) * w
-                        else:
-                            if r2 < p.support2:
-                                total += p.mass_fluid * w_func(wp.sqrt(r2) / p.h, sigma)
+        rows = neighbor_rows(pt, p)
+        for k in range(rows.count):
+            for s in range(row_start(cell_begin, rows, k, p), row_end(cell_begin, rows, k, p)):
+                b = sorted_index[s]
+                if code[b] == CODE_FLUID:
+                    r = pt - x[b]
+                    r2 = wp.dot(r, r)
+                    if wp.static(dsph):
+                        if r2 <= p.support2 and r2 >= wp.static(_DSPH_ALMOSTZERO):
+                            w = w_func(wp.sqrt(r2) / p.h, sigma)
+                            total += p.mass_fluid * (p.mass_fluid / float(rho[b])) * w
+                    else:
+                        if r2 < p.support2:
+                            total += p.mass_fluid * w_func(wp.sqrt(r2) / p.h, sigma)
         line[tid] = total
 
     return sample_line

@@ -111,13 +111,18 @@ def exclusion_func(dim: int, exclusion_dsph: bool = False):
 
 
 @functools.lru_cache(maxsize=None)
+def stage_funcs(dim: int, exclusion_dsph: bool = False):
+    """The wp.funcs both stages use:
+    (motion_sample, motion_displacement, motion_velocity, to_float, exclusion_cause)."""
+    return (*motion_funcs(dim), to_float_func(dim), exclusion_func(dim, exclusion_dsph))
+
+
+@functools.lru_cache(maxsize=None)
 def predictor_kernel(dim: int, moving: bool, exclusion_dsph: bool = False):
     """Half step r^{n+1/2}, v^{n+1/2}, rho^{n+1/2} from the rates at step n (moving boundaries from their tables)."""
     vec, vecd = vec_types(dim)
     Params = params_struct(dim)
-    motion_sample, motion_displacement, motion_velocity = motion_funcs(dim)
-    to_float = to_float_func(dim)
-    exclusion_cause = exclusion_func(dim, exclusion_dsph)
+    motion_sample, motion_displacement, motion_velocity, to_float, exclusion_cause = stage_funcs(dim, exclusion_dsph)
 
     @wp.kernel
     def integrate_predictor(
@@ -173,9 +178,7 @@ def corrector_kernel(dim: int, moving: bool, damping: bool = False, exclusion_ds
     """Full step from the rates at n+1/2, with the exclusion rules and an optional velocity-damping zone."""
     vec, vecd = vec_types(dim)
     Params = params_struct(dim)
-    motion_sample, motion_displacement, motion_velocity = motion_funcs(dim)
-    to_float = to_float_func(dim)
-    exclusion_cause = exclusion_func(dim, exclusion_dsph)
+    motion_sample, motion_displacement, motion_velocity, to_float, exclusion_cause = stage_funcs(dim, exclusion_dsph)
 
     @wp.kernel
     def integrate_corrector(

@@ -54,12 +54,57 @@ def cell_range_func(dim: int):
     return neighbor_cell_range
 
 
-@wp.func
-def cell_row_slots(cell_begin: wp.array(dtype=wp.int32), nx: int, ny: int, xlo: int, xhi: int, cy: int, cz: int):
-    """Slot range [start, end) of the cells xlo..xhi of the row (cy, cz): one contiguous range, the particles
-    being in cell order."""
-    row = nx * (cy + ny * cz)
-    return cell_begin[row + xlo], cell_begin[row + xhi + 1]
+@wp.struct
+class CellRows:
+    """The rows of cells around a point (clamped to the grid): cells xlo..xhi along x of `count` rows, y inner
+    (`ny_rows` of them from ylo), z outer (from zlo)."""
+
+    xlo: int
+    xhi: int
+    ylo: int
+    ny_rows: int
+    zlo: int
+    count: int
+
+
+@functools.lru_cache(maxsize=None)
+def cell_rows_funcs(dim: int):
+    """wp.funcs of the neighbour walk: neighbor_rows(pt, p) -> CellRows around a point, and row_start / row_end
+    (cell_begin, rows, k, p) -> the slots [start, end) of row k (0 <= k < rows.count): the cells of a row are
+    consecutive, so their particles are one contiguous range of slots (particles are in cell order). A kernel walks
+    ``for k in range(rows.count): for s in range(row_start(...), row_end(...)): ...``, z outer, y inner."""
+    vec, _ = vec_types(dim)
+    Params = params_struct(dim)
+    neighbor_cell_range = cell_range_func(dim)
+
+    @wp.func
+    def neighbor_rows(pt: vec, p: Params):
+        xlo, xhi, ylo, yhi, zlo, zhi = neighbor_cell_range(pt, p)
+        rows = CellRows()
+        rows.xlo = xlo
+        rows.xhi = xhi
+        rows.ylo = ylo
+        rows.ny_rows = yhi - ylo + 1
+        rows.zlo = zlo
+        rows.count = rows.ny_rows * (zhi - zlo + 1)
+        return rows
+
+    @wp.func
+    def row_cell(rows: CellRows, k: int, p: Params):
+        """Index of the first cell (rows.xlo) of row k."""
+        cy = rows.ylo + k % rows.ny_rows
+        cz = rows.zlo + k // rows.ny_rows
+        return p.nx * (cy + p.ny * cz) + rows.xlo
+
+    @wp.func
+    def row_start(cell_begin: wp.array(dtype=wp.int32), rows: CellRows, k: int, p: Params):
+        return cell_begin[row_cell(rows, k, p)]
+
+    @wp.func
+    def row_end(cell_begin: wp.array(dtype=wp.int32), rows: CellRows, k: int, p: Params):
+        return cell_begin[row_cell(rows, k, p) + rows.xhi - rows.xlo + 1]
+
+    return neighbor_rows, row_start, row_end
 
 
 @wp.func
@@ -80,7 +125,7 @@ def lower_bound(keys: wp.array(dtype=wp.int32), n: int, value: int):
 def cell_list_kernels(dim: int):
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
-    neighbor_cell_range = cell_range_func(dim)
+    neighbor_rows, row_start, row_end = cell_rows_funcs(dim)
 
     @wp.kernel
     def assign_cells(x: wp.array(dtype=vec), code: wp.array(dtype=wp.int32), p: Params,
@@ -113,15 +158,13 @@ def cell_list_kernels(dim: int):
         n = int(0)
         if code[a] != CODE_EXCLUDED:
             xa = x[a]
-            xlo, xhi, ylo, yhi, zlo, zhi = neighbor_cell_range(xa, p)
-            for cz in range(zlo, zhi + 1):
-                for cy in range(ylo, yhi + 1):
-                    row = p.nx * (cy + p.ny * cz)
-                    for s in range(cell_begin[row + xlo], cell_begin[row + xhi + 1]):
-                        b = sorted_index[s]
-                        r = xa - x[b]
-                        if b != a and wp.dot(r, r) < p.support2:
-                            n += 1
+            rows = neighbor_rows(xa, p)
+            for k in range(rows.count):
+                for s in range(row_start(cell_begin, rows, k, p), row_end(cell_begin, rows, k, p)):
+                    b = sorted_index[s]
+                    r = xa - x[b]
+                    if b != a and wp.dot(r, r) < p.support2:
+                        n += 1
         counts[a] = n
 
     return assign_cells, find_cell_begin, count_neighbors

@@ -38,7 +38,7 @@ from ..kernels.terms import (
     tensile_monaghan2000,
     viscosity_monaghan1992,
 )
-from ..neighbors.cell_list import cell_range_func, cell_row_slots
+from ..neighbors.cell_list import cell_rows_funcs
 from .formulation import Formulation
 
 wp.set_module_options({"enable_backward": False})  # forward-only kernels: no adjoints generated
@@ -183,7 +183,7 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
     _, grad_factor = kernel_funcs(kernel)
-    neighbor_cell_range = cell_range_func(dim)
+    neighbor_rows, row_start, row_end = cell_rows_funcs(dim)
     continuity_pair = continuity_pair_func(dim, form.continuity_density_ratio)
     momentum_pair = momentum_pair_func(dim, kernel, tensile, form.pressure_product, form.viscosity_c0)
     pair_dt_term, add_dt_terms = dt_terms_func(dim, form.timestep)
@@ -213,40 +213,38 @@ def interaction_kernel(dim: int, kernel: str, ddt: str, tensile: bool = False, f
         ddt_a = float(0.0)  # density diffusion, held back while a boundary neighbour may still cancel it (ddt_dbc)
         walled = int(0)
 
-        xlo, xhi, ylo, yhi, zlo, zhi = neighbor_cell_range(xa, p)
-        for cz in range(zlo, zhi + 1):
-            for cy in range(ylo, yhi + 1):
-                start, end = cell_row_slots(cell_begin, p.nx, p.ny, xlo, xhi, cy, cz)
-                for b in range(start, end):
-                    # Distance first: ~2/3 of the candidates lie outside the support and cost no more than
-                    # this test; a itself (r2 = 0) falls out here too.
-                    r = xa - x[b]
-                    r2 = wp.dot(r, r)
-                    if r2 >= p.support2 or r2 < 1.0e-18:
-                        continue
-                    fluid_b = code[b] == CODE_FLUID
-                    if not (fluid_a or fluid_b):
-                        continue
-                    rr = wp.sqrt(r2)
-                    gradw = r * grad_factor(rr, 1.0 / rr, p.inv_h, p.sigma)
-                    rho_b = rho[b]
-                    vab = va - v[b]
-                    m_b = wp.where(fluid_b, p.mass_fluid, p.mass_bound)
-                    drho_a += continuity_pair(m_b, vab, gradw, rho_a, rho_b)
-                    dot_vr = wp.dot(vab, r)
-                    visc_max = pair_dt_term(visc_max, dot_vr, r2, fluid_a, p)
-                    if fluid_a:
-                        f_ab = momentum_pair(dot_vr, r2, fluid_b, rho_a, rho_b, pterm_a, c_a, pressure_term, cs, b, p)
-                        acc_a -= m_b * f_ab * gradw
-                        if wp.static(ddt != "none"):
-                            if fluid_b:
-                                d = ddt_pair(rho_a, rho_b, xa, x[b], r, gradw, r2, m_b / rho_b, p)
-                                if wp.static(ddt_dbc):
-                                    ddt_a += d
-                                else:
-                                    drho_a += d
-                            elif wp.static(ddt_dbc):
-                                walled = 1
+        rows = neighbor_rows(xa, p)
+        for k in range(rows.count):
+            for b in range(row_start(cell_begin, rows, k, p), row_end(cell_begin, rows, k, p)):
+                # Distance first: ~2/3 of the candidates lie outside the support and cost no more than
+                # this test; a itself (r2 = 0) falls out here too.
+                r = xa - x[b]
+                r2 = wp.dot(r, r)
+                if r2 >= p.support2 or r2 < 1.0e-18:
+                    continue
+                fluid_b = code[b] == CODE_FLUID
+                if not (fluid_a or fluid_b):
+                    continue
+                rr = wp.sqrt(r2)
+                gradw = r * grad_factor(rr, 1.0 / rr, p.inv_h, p.sigma)
+                rho_b = rho[b]
+                vab = va - v[b]
+                m_b = wp.where(fluid_b, p.mass_fluid, p.mass_bound)
+                drho_a += continuity_pair(m_b, vab, gradw, rho_a, rho_b)
+                dot_vr = wp.dot(vab, r)
+                visc_max = pair_dt_term(visc_max, dot_vr, r2, fluid_a, p)
+                if fluid_a:
+                    f_ab = momentum_pair(dot_vr, r2, fluid_b, rho_a, rho_b, pterm_a, c_a, pressure_term, cs, b, p)
+                    acc_a -= m_b * f_ab * gradw
+                    if wp.static(ddt != "none"):
+                        if fluid_b:
+                            d = ddt_pair(rho_a, rho_b, xa, x[b], r, gradw, r2, m_b / rho_b, p)
+                            if wp.static(ddt_dbc):
+                                ddt_a += d
+                            else:
+                                drho_a += d
+                        elif wp.static(ddt_dbc):
+                            walled = 1
         if wp.static(ddt_dbc):
             if walled == 0:
                 drho_a += ddt_a
