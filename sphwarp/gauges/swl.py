@@ -40,7 +40,7 @@ import warp as wp
 from ..core.codes import CODE_FLUID
 from ..core.params import params_struct, vec_types
 from ..kernels.smoothing import kernel_funcs, kernel_sigma
-from ..neighbors.cell_list import cell_range_func
+from ..neighbors.cell_list import cell_rows_funcs
 
 wp.set_module_options({"enable_backward": False})  # forward-only kernels: no adjoints generated
 
@@ -84,12 +84,16 @@ def gauge_kernels(dim: int, kernel: str, method: str = "sphwarp"):
     """(sample, find_surface) kernels of one method; "dualsphysics" always uses the Wendland kernel."""
     check_method(method)
     dsph = method == "dualsphysics"
-    if dsph and kernel != "wendland":
-        return gauge_kernels(dim, "wendland", method)
+    return sample_line_kernel(dim, "wendland" if dsph else kernel, dsph), find_surface_kernel(dsph)
+
+
+@functools.lru_cache(maxsize=None)
+def sample_line_kernel(dim: int, kernel: str, dsph: bool = False):
+    """Kernel sampling the gauge lines' kernel-interpolated mass (DualSPHysics's form with `dsph`)."""
     vec, _ = vec_types(dim)
     Params = params_struct(dim)
     w_func, _ = kernel_funcs(kernel)
-    neighbor_cell_range = cell_range_func(dim)
+    neighbor_rows, row_start, row_end = cell_rows_funcs(dim)
     zc = dim - 1
     sigma_unit_h = kernel_sigma(kernel, dim, 1.0)  # sigma * h^dim of the gauge's kernel
 
@@ -112,24 +116,29 @@ def gauge_kernels(dim: int, kernel: str, method: str = "sphwarp"):
                 sigma = sigma / p.h
         else:
             sigma = p.sigma
-        xlo, xhi, ylo, yhi, zlo, zhi = neighbor_cell_range(pt, p)
         total = float(0.0)
-        for cz in range(zlo, zhi + 1):
-            for cy in range(ylo, yhi + 1):
-                row = p.nx * (cy + p.ny * cz)
-                for s in range(cell_begin[row + xlo], cell_begin[row + xhi + 1]):
-                    b = sorted_index[s]
-                    if code[b] == CODE_FLUID:
-                        r = pt - x[b]
-                        r2 = wp.dot(r, r)
-                        if wp.static(dsph):
-                            if r2 <= p.support2 and r2 >= wp.static(_DSPH_ALMOSTZERO):
-                                w = w_func(wp.sqrt(r2) / p.h, sigma)
-                                total += p.mass_fluid * (p.mass_fluid / float(rho[b])) * w
-                        else:
-                            if r2 < p.support2:
-                                total += p.mass_fluid * w_func(wp.sqrt(r2) / p.h, sigma)
+        rows = neighbor_rows(pt, p)
+        for k in range(rows.count):
+            for s in range(row_start(cell_begin, rows, k, p), row_end(cell_begin, rows, k, p)):
+                b = sorted_index[s]
+                if code[b] == CODE_FLUID:
+                    r = pt - x[b]
+                    r2 = wp.dot(r, r)
+                    if wp.static(dsph):
+                        if r2 <= p.support2 and r2 >= wp.static(_DSPH_ALMOSTZERO):
+                            w = w_func(wp.sqrt(r2) / p.h, sigma)
+                            total += p.mass_fluid * (p.mass_fluid / float(rho[b])) * w
+                    else:
+                        if r2 < p.support2:
+                            total += p.mass_fluid * w_func(wp.sqrt(r2) / p.h, sigma)
         line[tid] = total
+
+    return sample_line
+
+
+@functools.lru_cache(maxsize=None)
+def find_surface_kernel(dsph: bool = False):
+    """Kernel finding each line's free surface from its samples (DualSPHysics's JGaugeSwl rule with `dsph`)."""
 
     @wp.kernel
     def find_surface(line: wp.array(dtype=float), levels: int, z_lo: float, dz: float, threshold: float,
@@ -167,7 +176,7 @@ def gauge_kernels(dim: int, kernel: str, method: str = "sphwarp"):
                 out = z_lo + float(levels - 1) * dz - depth
             eta[g] = out
 
-    return sample_line, find_surface
+    return find_surface
 
 
 class SurfaceGauges:

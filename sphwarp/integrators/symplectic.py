@@ -1,14 +1,17 @@
-"""Symplectic position-Verlet integration (Leimkuhler et al. 1996; paper Eq. 15–16) and the variable time step (Eq. 17).
+"""Symplectic position-Verlet integration (Leimkuhler et al. 1996; paper Eq. 15–16) and the variable time step
+(Eq. 17).
 
-Predictor (rates at step n):      r^{n+1/2} = r^n + dt/2 v^n,  v^{n+1/2} = v^n + dt/2 a^n,  rho^{n+1/2} = rho^n + dt/2 (drho/dt)^n
+Predictor (rates at step n):      r^{n+1/2} = r^n + dt/2 v^n,  v^{n+1/2} = v^n + dt/2 a^n,
+                                  rho^{n+1/2} = rho^n + dt/2 (drho/dt)^n
 Corrector (rates at n+1/2):       v^{n+1} = v^n + dt a^{n+1/2},  r^{n+1} = r^n + dt (v^n + v^{n+1}) / 2,
                                   rho^{n+1} = rho^n (2 - eps) / (2 + eps),  eps = -(drho/dt)^{n+1/2} / rho^{n+1/2} dt
 (the density form of DualSPHysics). Density is stored and updated in float64: a wave's density change
 per step (~1e-4 kg/m^3 at H/dp 10) is below float32's resolution at 1000 kg/m^3 (6e-5), and in float32
-(2 - eps) / (2 + eps) rounds to 1 for |eps| < 1.2e-7, so the slow part of the continuity equation was lost. Boundary particles (DBC) integrate density only, never below rho0, and
-take their positions and velocities from their prescribed motion (tables indexed by the particle's
-original index `pid`: the arrays are in cell order). Positions are integrated in float64
-(a 15 m flume in float32 would lose ~1e-6 m per step) and copied to float32 for the interactions.
+(2 - eps) / (2 + eps) rounds to 1 for |eps| < 1.2e-7, so the slow part of the continuity equation was lost.
+Boundary particles (DBC) integrate density only, never below rho0, and take their positions and velocities from
+their prescribed motion (tables indexed by the particle's original index `pid`: the arrays are in cell order).
+Positions are integrated in float64 (a 15 m flume in float32 would lose ~1e-6 m per step) and copied to float32
+for the interactions.
 
 Time step (Monaghan 1999, Eq. 17), computed on the device after each step for the next one from the
 maxima of both stages:  dt = CFL min(dt_f, dt_cv),  dt_f = sqrt(h / max_a |f_a|),
@@ -36,10 +39,8 @@ wp.set_module_options({"enable_backward": False})  # forward-only kernels: no ad
 
 
 @functools.lru_cache(maxsize=None)
-def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: bool = False, exclusion_dsph: bool = False):
-    """(predictor, corrector, finish_step) kernels for a dimension, with or without moving boundaries
-    and a velocity-damping zone (v <- v exp(-beta(x) dt), beta = beta_max xi^2, xi the position in the zone);
-    `dt_dsph` and `exclusion_dsph` select DualSPHysics's time step and exclusion rules."""
+def motion_funcs(dim: int):
+    """wp.funcs (motion_sample, motion_displacement, motion_velocity) reading the prescribed-motion tables."""
     vec, vecd = vec_types(dim)
     Params = params_struct(dim)
 
@@ -63,9 +64,26 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
         base = body * p.motion_samples + k
         return table[base] * (1.0 - f) + table[base + 1] * f
 
+    return motion_sample, motion_displacement, motion_velocity
+
+
+@functools.lru_cache(maxsize=None)
+def to_float_func(dim: int):
+    """wp.func: a float64 position as the float32 copy the interactions read."""
+    vec, vecd = vec_types(dim)
+
     @wp.func
     def to_float(xd: vecd):
         return vec(xd)
+
+    return to_float
+
+
+@functools.lru_cache(maxsize=None)
+def exclusion_func(dim: int, exclusion_dsph: bool = False):
+    """wp.func exclusion_cause(rho_new, v_new, xf_new, step, p) of the fluid-particle exclusion rules."""
+    vec, vecd = vec_types(dim)
+    Params = params_struct(dim)
 
     @wp.func
     def exclusion_cause(rho_new: wp.float64, v_new: vec, xf_new: vec, step: vecd, p: Params):
@@ -89,10 +107,27 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
                             cause = 6
         return cause
 
+    return exclusion_cause
+
+
+@functools.lru_cache(maxsize=None)
+def stage_funcs(dim: int, exclusion_dsph: bool = False):
+    """The wp.funcs both stages use:
+    (motion_sample, motion_displacement, motion_velocity, to_float, exclusion_cause)."""
+    return (*motion_funcs(dim), to_float_func(dim), exclusion_func(dim, exclusion_dsph))
+
+
+@functools.lru_cache(maxsize=None)
+def predictor_kernel(dim: int, moving: bool, exclusion_dsph: bool = False):
+    """Half step r^{n+1/2}, v^{n+1/2}, rho^{n+1/2} from the rates at step n (moving boundaries from their tables)."""
+    vec, vecd = vec_types(dim)
+    Params = params_struct(dim)
+    motion_sample, motion_displacement, motion_velocity, to_float, exclusion_cause = stage_funcs(dim, exclusion_dsph)
+
     @wp.kernel
     def integrate_predictor(
-        x: wp.array(dtype=vecd), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64), code: wp.array(dtype=wp.int32),
-        acc: wp.array(dtype=vec), drho: wp.array(dtype=float),
+        x: wp.array(dtype=vecd), v: wp.array(dtype=vec), rho: wp.array(dtype=wp.float64),
+        code: wp.array(dtype=wp.int32), acc: wp.array(dtype=vec), drho: wp.array(dtype=float),
         dt_arr: wp.array(dtype=float), time: wp.array(dtype=wp.float64), p: Params,
         pid: wp.array(dtype=wp.int32), x0: wp.array(dtype=vecd), body: wp.array(dtype=wp.int32),
         table_disp: wp.array(dtype=vecd), table_vel: wp.array(dtype=vec),
@@ -134,6 +169,16 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
                     s = motion_sample(time[0] + wp.float64(hdt), p)
                     xf_half[i] = to_float(x0[j] + motion_displacement(body[j], s, p, table_disp))
                     v_half[i] = motion_velocity(body[j], s, p, table_vel)
+
+    return integrate_predictor
+
+
+@functools.lru_cache(maxsize=None)
+def corrector_kernel(dim: int, moving: bool, damping: bool = False, exclusion_dsph: bool = False):
+    """Full step from the rates at n+1/2, with the exclusion rules and an optional velocity-damping zone."""
+    vec, vecd = vec_types(dim)
+    Params = params_struct(dim)
+    motion_sample, motion_displacement, motion_velocity, to_float, exclusion_cause = stage_funcs(dim, exclusion_dsph)
 
     @wp.kernel
     def integrate_corrector(
@@ -195,6 +240,14 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
         code_out[i] = c_new
         pid_out[i] = pid[i]
 
+    return integrate_corrector
+
+
+@functools.lru_cache(maxsize=None)
+def finish_step_kernel(dim: int, dt_dsph: bool = False):
+    """Clock advance and the next step's dt from the reduced terms (Eq. 17)."""
+    Params = params_struct(dim)
+
     @wp.func
     def stage_dt(terms: wp.array(dtype=float), p: Params):
         """min(dt_f, dt_cv) of one set of reduced terms [max |f|, viscous term, max c (or max |v|)]."""
@@ -226,4 +279,14 @@ def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: b
             dt_terms[k] = 0.0
             dt_terms_corrector[k] = 0.0
 
-    return integrate_predictor, integrate_corrector, finish_step
+    return finish_step
+
+
+@functools.lru_cache(maxsize=None)
+def symplectic_kernels(dim: int, moving: bool, damping: bool = False, dt_dsph: bool = False,
+                       exclusion_dsph: bool = False):
+    """(predictor, corrector, finish_step) kernels for a dimension, with or without moving boundaries
+    and a velocity-damping zone (v <- v exp(-beta(x) dt), beta = beta_max xi^2, xi the position in the zone);
+    `dt_dsph` and `exclusion_dsph` select DualSPHysics's time step and exclusion rules."""
+    return (predictor_kernel(dim, moving, exclusion_dsph), corrector_kernel(dim, moving, damping, exclusion_dsph),
+            finish_step_kernel(dim, dt_dsph))
