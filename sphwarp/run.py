@@ -218,7 +218,8 @@ class Simulation:
             "cost_estimate": estimate_cost(cfg, d, len(sc.types)), "metrics": {}, "next_step": "",
         }
         if ck is not None:  # every restart of this run: where it went on from
-            summary["resumed_from"] = [*ck["resumed_from"], {"time": ck["solver"]["time"], "steps": ck["solver"]["steps"]}]
+            here = {"time": ck["solver"]["time"], "steps": ck["solver"]["steps"]}
+            summary["resumed_from"] = [*ck["resumed_from"], here]
             summary["checkpoint"] = {"file": CHECKPOINT_FILE, "time": ck["solver"]["time"]}
         return summary
 
