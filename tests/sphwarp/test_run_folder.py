@@ -236,9 +236,11 @@ class _Archive:
 def test_calib_designs_never_share_a_folder(tmp_path):
     """Duplicates in a batch run once; distinct designs, phases' repeats and verify cases get their own folders."""
     from calib.analytic import SPACE
+    from calib.evaluate import EvaluatorSpec
 
     runner = _Recorder()
-    designs = RealDesigns({"": None, "other": None}, SPACE, _Archive(), runner, tmp_path)
+    spec = EvaluatorSpec("calib.analytic:pareto5", {}, ("F_S", "F_T"))
+    designs = RealDesigns({"": spec, "other": spec}, SPACE, _Archive(), runner, tmp_path)
     X = np.array([SPACE.lower, SPACE.upper, SPACE.lower])
     designs.evaluate(X, phase=1)
     designs.evaluate(X[:2], phase=3)  # cached: not run again
