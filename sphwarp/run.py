@@ -246,6 +246,7 @@ class Simulation:
 
     def _write_checkpoint(self, t_now: float) -> None:
         """Write the restart checkpoint of the state now (a step end) and of everything observed so far."""
+        self._last_checkpoint_wall = time.perf_counter()
         wall, split = self._clock.totals()
         self.folder.record(CHECKPOINT_FILE)
         write_checkpoint(self.out, {
@@ -286,6 +287,7 @@ class Simulation:
             chunk = 1
             last_flush = time.perf_counter()
             self._clock.split["setup"] = last_flush - self._clock.start
+            self._last_checkpoint_wall = last_flush
             while True:
                 ended = self._fire_due(t, steps, dt)
                 if ended is None and t >= cfg.tmax - 1e-12:
@@ -293,6 +295,7 @@ class Simulation:
                 ended = ended or self._limit_reached(t, steps, dt)
                 if ended is not None:
                     return ended
+                self._checkpoint_by_wall_time(t)
                 if self._h5 is not None and time.perf_counter() - last_flush > H5_FLUSH_WALL_S:
                     self._h5.flush()  # readers (a notebook, a crash) see the series at most this far behind
                     last_flush = time.perf_counter()
@@ -305,6 +308,16 @@ class Simulation:
         finally:
             if progress is not None:
                 progress.close()
+
+    def _checkpoint_by_wall_time(self, t: float) -> None:
+        """The checkpoint of the state now (a step end between two chunks) once `output.checkpoint_wall_interval`
+        of wall time has passed since the last one: resuming from it is the run that never stopped, as from the
+        checkpoint an interrupt writes."""
+        out = self.cfg.output
+        if not (out.checkpoint and out.checkpoint_wall_interval) or t <= 0.0:
+            return
+        if time.perf_counter() - self._last_checkpoint_wall >= out.checkpoint_wall_interval:
+            self._write_checkpoint(t)
 
     def _progress_bar(self):
         if not self.cfg.output.progress or self.quiet:

@@ -396,6 +396,10 @@ class Output(_Strict):
         None, gt=0.0, description="also write the checkpoint every this much simulated time [s] (long runs: "
         "a kill or a lost machine then costs at most this much); none: only at the end"
     )
+    checkpoint_wall_interval: Optional[float] = Field(
+        600.0, gt=0.0, description="also write the checkpoint every this much wall time [s], between two chunks of "
+        "steps, so that kill -9 or a lost machine costs at most this much computing with the defaults; null: off"
+    )
 
 
 class Neighbors(_Strict):

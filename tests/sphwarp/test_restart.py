@@ -188,3 +188,33 @@ def test_cli_resume(first_half, tmp_path, capsys):
     assert main([*args, "--tmax", "0.4", "--resume"]) == 0
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert s["status"] == "completed" and s["sim_time"] >= 0.4 and len(s["resumed_from"]) == 1
+
+
+@pytest.mark.slow
+def test_wall_time_checkpoints_change_nothing_and_resume_exactly(straight, tmp_path):
+    """With `output.checkpoint_wall_interval` tiny, a checkpoint is written between chunks of steps all run long
+    (at step ends off the observers' events): the run is bitwise the straight one, and resuming from one of those
+    mid-run checkpoints (kept aside as a kill -9 would leave it) gives the straight run too."""
+    write, kept, times = run_module.write_checkpoint, tmp_path / "mid.npz", []
+
+    def spy(folder, payload):
+        path = write(folder, payload)
+        times.append(payload["solver"]["time"])
+        if 0.25 < payload["solver"]["time"] < 0.35 and not kept.exists():
+            shutil.copy(path, kept)
+        return path
+
+    run_module.write_checkpoint = spy
+    try:
+        s = run_case(FLUME, tmp_path / "a", device="cpu",
+                     overrides={**OVER, "tmax": 0.6, "output.checkpoint_wall_interval": 1e-9})
+    finally:
+        run_module.write_checkpoint = write
+    assert s["status"] == "completed" and len(times) > 10 and kept.is_file()
+    _assert_same_run(tmp_path / "a", straight[0])
+    # the folder as a kill -9 at that moment leaves it: that checkpoint, run.h5 with rows past it
+    shutil.copytree(tmp_path / "a", tmp_path / "b")
+    shutil.copy(kept, tmp_path / "b" / FILENAME)
+    r = run_case(FLUME, tmp_path / "b", device="cpu", overrides={**OVER, "tmax": 0.6}, resume=True)
+    assert r["status"] == "completed", r["reason"]
+    _assert_same_run(tmp_path / "b", straight[0])
