@@ -207,11 +207,14 @@ def test_narrow_periodic_3d_flume_reproduces_the_2d_wave(tmp_path):
     W = 8 dp, the narrowest periodic channel at this h: 3 cells of 2h = 2.6 dp) and the side-wall test's
     tolerances: heights at G1 and G2 within 10 % of the 2D wave's (measured -0.04 % and +6.0 %), the fitted phase
     within 2 pi / 20 (-0.014 rad against 0.019), F_T within 0.03 and below 0.1 (0.068 against 0.066); no particle
-    excluded, every fluid particle of the 3D frames inside 0 <= y < W. 7 200 particles, 3 075 steps, 4 min on the
+    excluded, every fluid particle of the 3D frames inside 0 <= y < W; and the two series at G1 over the F_T window
+    differ by less than 0.06 H RMS (measured 0.029 H; the walled pair's differ by 0.12-0.14 H, its level ~6 mm
+    higher: docs/three_d.md). 7 200 particles, 3 075 steps, 4 min on the
     shared 2-core CPU (docs/three_d.md)."""
     runs = _wave_runs(tmp_path, {"dim": 3, "flume.width": 8 * DP, "physics.coefh": 0.75,
                                  "flume.side_boundaries": "periodic"})
     _compare_2d_3d(*runs[2], *runs[3])
+    assert _signal_difference(runs[2][0], runs[3][0]) < 0.06
     for path in _frames(runs[3][0]):
         _, arrays = read_vtp(path)
         y = arrays["Points/Points"][arrays["PointData/type"] == 0, 1]
@@ -269,6 +272,15 @@ def _fluid_in_the_channel(run):
         _, arrays = read_vtp(path)
         y = arrays["Points/Points"][arrays["PointData/type"] == 0, 1]
         assert y.min() > -0.25 * DP and y.max() < W + 0.25 * DP, (path.name, y.min(), y.max())
+
+
+def _signal_difference(run2, run3, name="G1", window=(1.5, 2.8)) -> float:
+    """RMS over `window` [s] of the difference between the two runs' elevations at gauge `name`, the 3D series
+    interpolated onto the 2D one's sample times, over H = 0.08 m."""
+    t2, e2 = _gauge(run2, name)
+    t3, e3 = _gauge(run3, name)
+    m = (t2 >= window[0]) & (t2 <= window[1])
+    return float(np.sqrt(np.mean((np.interp(t2[m], t3, e3) - e2[m]) ** 2)) / 0.08)
 
 
 def _compare_2d_3d(run2, m2, run3, m3):

@@ -12,9 +12,9 @@ damping ratio of 1.7 % and a frequency 0.7 % high; docs/gauges.md, "Forced slosh
 keeps. Tolerances: RMS 0.13 over the record and 0.08 over 0-2 s, each extreme within 15 % and 0.05 s (with DBC,
 physics.boundary=dbc: RMS 0.23, 0.10 over 0-2 s, extremes up to -24 %: it fails). The wall probe (the left wall's
 mean face, 0.25 m deep): its 0.05 s running mean follows the linear pressure within 32 Pa RMS after 1 s (0.18 of
-the dynamic amplitude, 177 Pa; +26 Pa of it a mean offset, 1.1 % of the hydrostatic 2 453 Pa); the raw series
-rings acoustically after the impulsive start (RMS 196 Pa from 0.1 s, 40 Pa from 2 s). Tolerance 0.3 of the
-dynamic amplitude.
+the dynamic amplitude, 177 Pa; +26 Pa of it a mean offset, 1.1 % of the hydrostatic 2 453 Pa, which the tank at
+rest reads too: docs/gauges.md); the raw series rings acoustically after the impulsive start (RMS 196 Pa from
+0.1 s, 40 Pa from 2 s). Tolerance 0.3 of the dynamic amplitude.
 """
 
 import math
