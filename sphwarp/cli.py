@@ -201,7 +201,7 @@ def _validate(cfg, as_json: bool, device: str | None = None, preview: Path | Non
     rows += [("warning", w) for w in run_warnings(cfg, d, len(sc.types), fluid=sc.n_fluid)]
     if preview is not None:
         rows.append(("preview", _preview(cfg, d, sc, preview, info)))
-    if cfg.flume is not None and cfg.wave.theory in ("solitary", "irregular"):  # their own derived quantities
+    if cfg.flume is not None and cfg.wave.theory in ("solitary", "irregular", "focused"):  # their own quantities
         from .cases.flume import FlumeCase
 
         case = FlumeCase(cfg, d, sc)

@@ -363,7 +363,7 @@ def _check_flume(cfg) -> None:
     xs = [(f"gauges.points[{k}].x", p.x) for k, p in enumerate(g.points)]
     xs += [(f"gauges.probes[{k}].x", p.x) for k, p in enumerate(g.probes)]
     xs += [(f"gauges.profile.{k}", getattr(g.profile, k)) for k in ("x_min", "x_max")]
-    xs += [("objectives.x_bar", cfg.objectives.x_bar)]
+    xs += [("objectives.x_bar", cfg.objectives.x_bar), ("wave.focus_x", w.focus_x)]
     if cfg.objectives.x_window is not None:
         xs += [(f"objectives.x_window[{k}]", v) for k, v in enumerate(cfg.objectives.x_window)]
     for key, x in xs:

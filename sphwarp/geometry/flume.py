@@ -32,6 +32,7 @@ from ..waves import (
     flap_stroke,
     irregular_piston_motion,
     jonswap_components,
+    newwave_components,
     period_from_wavelength,
     piston_stroke,
     second_order_pairs,
@@ -50,8 +51,9 @@ class FlumeLayout:
     x_end: float              # top of the beach / end wall [m]
     top: float                # height of walls, beach and piston [m]
     stroke: float             # piston full stroke S [m] (second-order correction included in the motion; solitary:
-                              # the forward stroke; irregular: twice the largest excursion over the run)
-    period: float             # wave period T [s] (irregular: the peak period Tp; solitary: the piston's duration)
+                              # the forward stroke; irregular, focused: twice the largest excursion over the run)
+    period: float             # wave period T [s] (irregular, focused: the peak period Tp; solitary: the piston's
+                              # duration)
     domain_min: tuple
     domain_max: tuple
     beach: np.ndarray         # beach polygon [[x, z], ...]
@@ -77,8 +79,12 @@ def solitary_of(cfg: Config) -> SolitaryWave:
 
 
 def irregular_of(cfg: Config) -> IrregularComponents:
-    """The components of `wave.theory: irregular` (sphwarp.waves.irregular); Tp from wave.T or wave.L."""
+    """The components of `wave.theory: irregular` (sphwarp.waves.irregular) or `focused` (sphwarp.waves.focused);
+    Tp from wave.T or wave.L."""
     w = cfg.wave
+    if w.theory == "focused":
+        return newwave_components(w.H, wave_period(cfg), cfg.flume.depth, w.focus_x, w.focus_t, irregular_gamma(cfg),
+                                  w.components, w.f_range, -cfg.physics.gravity[2])
     return jonswap_components(w.H, wave_period(cfg), cfg.flume.depth, irregular_gamma(cfg), w.components,
                               w.f_range, w.seed, -cfg.physics.gravity[2])
 
@@ -117,7 +123,7 @@ def piston_motion(cfg: Config, layout: FlumeLayout):
         return RotatingMotion(law, (0.0, hinge))
     if w.theory == "solitary":
         return SolitaryPistonMotion(solitary_of(cfg))
-    if w.theory == "irregular":
+    if w.theory in ("irregular", "focused"):
         comp = irregular_of(cfg)
         return IrregularPistonMotion(comp, layout.period, w.ramp_periods * layout.period,
                                      irregular_second_order_of(cfg, comp))
@@ -128,7 +134,7 @@ def _stroke(cfg: Config, period: float) -> float:
     w, f = cfg.wave, cfg.flume
     if w.theory == "solitary":
         return solitary_of(cfg).stroke
-    if w.theory == "irregular":
+    if w.theory in ("irregular", "focused"):
         t = np.arange(0.0, cfg.tmax + period, period / 100.0)
         comp = irregular_of(cfg)
         x = irregular_piston_motion(t, comp, w.ramp_periods * period)[0]

@@ -6,8 +6,8 @@ validity checks; piston wavemaker motion from the Biesel transfer function (Eq. 
 after Madsen (1971), and the first-order flap (Dean & Dalrymple 1991); the error measures of the objectives F_S /
 F_T (normalisers, least-squares phase); a solitary wave and its piston after Goring (1978); irregular JONSWAP /
 Pierson-Moskowitz seas, their first- and second-order piston signal, bound second-order waves and spectral
-analysis; the viscous decay of a progressive wave (Lamb interior, Hunt boundary layers) and the kinematic
-viscosity of the artificial viscosity.
+analysis; focused (NewWave) groups; the viscous decay of a progressive wave (Lamb interior, Hunt boundary layers)
+and the kinematic viscosity of the artificial viscosity.
 """
 
 from .dispersion import (
@@ -30,6 +30,7 @@ from .error import (
     wave_normaliser,
 )
 from .flap import flap_angle, flap_stroke, flap_transfer
+from .focused import focus_lead, newwave_components
 from .irregular import (
     JONSWAP_GAMMA,
     IrregularComponents,
@@ -83,6 +84,8 @@ __all__ = [
     "flap_angle",
     "flap_stroke",
     "flap_transfer",
+    "focus_lead",
+    "newwave_components",
     "JONSWAP_GAMMA",
     "IrregularComponents",
     "irregular_elevation",

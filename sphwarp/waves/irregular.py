@@ -72,24 +72,36 @@ class IrregularComponents(NamedTuple):
     """Frequency spacing [Hz] (module docstring: the record of 2 / df)."""
 
 
-def jonswap_components(Hm0, Tp, d, gamma=JONSWAP_GAMMA, n=64, f_range=(0.5, 2.5), seed=0, g=GRAVITY):
-    """The N = ``n`` components of a JONSWAP sea of significant height ``Hm0`` [m] and peak period ``Tp`` [s] in
-    depth ``d`` [m], over f in ``f_range`` times f_p, phases from ``seed`` (module docstring)."""
-    Hm0, Tp = float(positive_array("Hm0", Hm0)), float(positive_array("Tp", Tp))
+def component_frequencies(Tp, n, f_range) -> tuple[np.ndarray, float]:
+    """(f [Hz], df [Hz]): the midpoints of ``n`` equal bands of ``f_range`` times f_p = 1 / ``Tp`` (module
+    docstring); f_range must hold the peak."""
     lo, hi = (float(v) / Tp for v in f_range)
     if not 0.0 < lo < 1.0 / Tp < hi or int(n) < 2:
         raise ValueError(f"f_range {tuple(f_range)} must hold the peak (0 < f_min / f_p < 1 < f_max / f_p) and n "
                          f"({n}) >= 2")
     df = (hi - lo) / int(n)
-    f = lo + (np.arange(int(n)) + 0.5) * df
-    shape = jonswap_shape(f, Tp, gamma, g)
-    alpha = Hm0**2 / 16.0 / float(np.sum(shape) * df)
-    amplitude = np.sqrt(2.0 * alpha * shape * df)
-    phase = np.random.default_rng(int(seed)).uniform(0.0, 2.0 * np.pi, int(n))
+    return lo + (np.arange(int(n)) + 0.5) * df, float(df)
+
+
+def components_of(f, df, amplitude, phase, d, g=GRAVITY) -> IrregularComponents:
+    """The components of amplitudes ``amplitude`` [m] and phases ``phase`` [rad] at ``f`` [Hz] in depth ``d`` [m]:
+    linear wavenumbers, Biesel half strokes and group velocities (module docstring)."""
     T = 1.0 / f
     k = wavenumber(T, d, g)
     half_stroke = amplitude / piston_transfer(k * d)
     return IrregularComponents(f, amplitude, phase, k, half_stroke, group_velocity(T, d, g), float(df))
+
+
+def jonswap_components(Hm0, Tp, d, gamma=JONSWAP_GAMMA, n=64, f_range=(0.5, 2.5), seed=0, g=GRAVITY):
+    """The N = ``n`` components of a JONSWAP sea of significant height ``Hm0`` [m] and peak period ``Tp`` [s] in
+    depth ``d`` [m], over f in ``f_range`` times f_p, phases from ``seed`` (module docstring)."""
+    Hm0, Tp = float(positive_array("Hm0", Hm0)), float(positive_array("Tp", Tp))
+    f, df = component_frequencies(Tp, n, f_range)
+    shape = jonswap_shape(f, Tp, gamma, g)
+    alpha = Hm0**2 / 16.0 / float(np.sum(shape) * df)
+    amplitude = np.sqrt(2.0 * alpha * shape * df)
+    phase = np.random.default_rng(int(seed)).uniform(0.0, 2.0 * np.pi, int(n))
+    return components_of(f, df, amplitude, phase, d, g)
 
 
 def irregular_piston_motion(t, comp: IrregularComponents, ramp_time):

@@ -19,6 +19,7 @@ from ...waves import group_velocity, stokes2_elevation, stokes3_elevation, ursel
 from ..base import Case
 from ..gauge_observers import GaugeLines, gauge_observers
 from ..gauge_record import GaugeRecord
+from .focused import FocusedTarget
 from .irregular import IrregularTarget
 from .metrics import flume_metrics, objective, objective_metrics, probe_metrics, wave_heights
 from .plots import plot_flume, plot_target
@@ -26,7 +27,7 @@ from .solitary import SolitaryTarget
 from .windows import Windows
 
 #: wave.theory -> the target of the waves that are not Stokes waves (their theory, windows, metrics).
-TARGETS = {"solitary": SolitaryTarget, "irregular": IrregularTarget}
+TARGETS = {"solitary": SolitaryTarget, "irregular": IrregularTarget, "focused": FocusedTarget}
 
 
 class FlumeCase(Case):
@@ -41,7 +42,7 @@ class FlumeCase(Case):
         self.L = float(wavelength(self.T, self.d, self.g))
         self.k_linear = 2.0 * math.pi / self.L
         self.cg = float(group_velocity(self.T, self.d, self.g))
-        # solitary / irregular waves: their own theory, windows and metrics; None for a Stokes wave
+        # solitary / irregular / focused waves: their own theory, windows and metrics; None for a Stokes wave
         self.target = TARGETS[w.theory](self) if w.theory in TARGETS else None
         self.windows = self._windows() if self.target is None else self.target.windows()
         self.record = GaugeRecord()  # the gauges' positions and series (what the observers append to)

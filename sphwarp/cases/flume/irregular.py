@@ -124,19 +124,29 @@ class IrregularTarget:
         return (f"second order (Biesel per component and Madsen's paddle condition per pair: "
                 f"{len(self.pairs.sum_omega)} sum and {len(self.pairs.difference_omega)} difference frequencies)")
 
-    def gauge_metrics(self, x, t, eta) -> dict:
-        """The metrics of the module docstring for one gauge series (t [s], eta [m]) at x [m]."""
-        w, dt = self.case.cfg.wave, self.case.cfg.gauges.interval
+    def window_series(self, x, t, eta, out: dict):
+        """(grid, SPH, target) over the window at x [m]: the gauge series (t [s], eta [m]) interpolated onto the
+        multiples of gauges.interval in it and the target there; or `out` with a `reason` when the run did not
+        sample the window."""
+        dt = self.case.cfg.gauges.interval
         t, eta = np.asarray(t, dtype=float), np.asarray(eta, dtype=float)
-        t0, t1 = self.t_window(x)
-        out = {"x": float(x), "window": [t0, t1], "Hm0": None, "Tp": None, "rms_error": None}
+        t0, t1 = out["window"]
         ok = np.isfinite(eta)
         grid = dt * np.arange(np.ceil(t0 / dt - 1e-9), np.floor(t1 / dt + 1e-9) + 1)  # the gauges' times
         if len(grid) < 8 or ok.sum() < 2 or t[ok][-1] < t1 - 1.5 * dt or t[ok][0] > t0 + 1.5 * dt:
             return {**out, "reason": f"the run did not sample the window [{t0:.3g}, {t1:.3g}] s at x = {x:.3g} m "
                                      "(raise tmax; with flume.damping it ends at tmax)"}
-        sph = np.interp(grid, t[ok], eta[ok])
-        target = self.elevation(x, grid)
+        return grid, np.interp(grid, t[ok], eta[ok]), self.elevation(x, grid)
+
+    def gauge_metrics(self, x, t, eta) -> dict:
+        """The metrics of the module docstring for one gauge series (t [s], eta [m]) at x [m]."""
+        w, dt = self.case.cfg.wave, self.case.cfg.gauges.interval
+        t0, t1 = self.t_window(x)
+        out = {"x": float(x), "window": [t0, t1], "Hm0": None, "Tp": None, "rms_error": None}
+        series = self.window_series(x, t, eta, out)
+        if isinstance(series, dict):
+            return series
+        grid, sph, target = series
         segments = max(1, int(2.0 * (t1 - t0) / (MIN_PIECE_PERIODS * self.Tp)) - 1)
         meas, want = spectral_wave_parameters(sph, dt, segments), spectral_wave_parameters(target, dt, segments)
         return {**out, "Hm0": meas["Hm0"], "Tp": meas["Tp"], "Hm0_target": want["Hm0"], "Tp_target": want["Tp"],

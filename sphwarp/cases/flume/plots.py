@@ -116,15 +116,18 @@ def _label(ax, title, xlabel, legend_loc):
 
 
 def plot_target(case: FlumeCase, out_dir: Path, metrics: dict) -> Path:
-    """flume.png of a solitary wave or an irregular sea: every point gauge against its target (`case.target`),
-    the window of its metrics shaded."""
+    """flume.png of a solitary wave, an irregular sea or a focused group: every point gauge against its target
+    (`case.target`), the window of its metrics shaded."""
     from matplotlib.figure import Figure
 
     rec, target = case.record, case.target
     names = list(rec.point_names)
     fig = Figure(figsize=(10, 2.6 * max(1, len(names)) + 0.6))
     axes = fig.subplots(max(1, len(names)), 1, squeeze=False)[:, 0]
-    label = "solitary wave (Goring 1978)" if target.name == "solitary" else "linear target"
+    if target.name == "solitary":
+        label = "solitary wave (Goring 1978)"
+    else:  # an irregular sea or a focused group: linear, or with its bound second-order waves
+        label = "linear target" if target.pairs is None else "second-order target"
     for ax, name, x in zip(axes, names, rec.point_x):
         t, eta = (np.asarray(a, dtype=float) for a in rec.series.get(name, ([], [])))
         m = metrics.get("gauges", {}).get(name, {})
@@ -139,8 +142,13 @@ def plot_target(case: FlumeCase, out_dir: Path, metrics: dict) -> Path:
         err = m.get("rms_error")
         extra = (f", peak error {m['peak_error']:+.3f}, arrival error {m['arrival_error']:+.3f} s"
                  if m.get("peak_error") is not None else
-                 f", Hm0 {m['Hm0']:.4f} m (target {m['Hm0_target']:.4f} m)" if m.get("Hm0") is not None else "")
-        title = f"gauge {name} at x = {x:.2f} m" + (f": RMS error / H {err:.3f}{extra}" if err is not None else "")
+                 f", Hm0 {m['Hm0']:.4f} m (target {m['Hm0_target']:.4f} m)" if m.get("Hm0") is not None else
+                 f", crest {m['crest']:.4f} m at {m['crest_time']:.2f} s (target {m['crest_target']:.4f} m at "
+                 f"{m['crest_time_target']:.2f} s)" if m.get("crest") is not None else "")
+        scale = "A" if target.name == "focused" else "H"
+        title = f"gauge {name} at x = {x:.2f} m"
+        if err is not None:
+            title += f": RMS error / {scale} {err:.3f}{extra}"
         _label(ax, title, "t [s]", "upper left")
     fig.tight_layout()
     path = out_dir / case.plot_name
