@@ -4,9 +4,9 @@
 are named relative to it), picks the device and the run folder, and quiets Warp and tqdm. ``show``
 and ``show_png`` display figures as small palette PNGs (a few tens of KB), so that a notebook saved
 with its outputs stays small and reads on GitHub without being run. ``render_frame`` draws one
-ParaView frame (``particles_NNNNN.vtp``) coloured by speed: PyVista off-screen where VTK can open an
-OpenGL context (EGL or OSMesa; probed in a separate process, so that a machine without any OpenGL
-does not crash the kernel), a matplotlib scatter of the same frame otherwise.
+ParaView frame (``particles_NNNNN.vtp``) coloured by speed, from the side (x–z) or, for a 3D frame, obliquely:
+PyVista off-screen where VTK can open an OpenGL context (EGL or OSMesa; probed in a separate process, so that a
+machine without any OpenGL does not crash the kernel), a matplotlib scatter of the same frame otherwise.
 
 Nothing here is needed to run sphwarp; it imports IPython, matplotlib and (optionally) PyVista lazily.
 """
@@ -182,50 +182,123 @@ def scatter_frame(ax, path: str | Path, size: float = 4.0, vmax: float | None = 
     return points
 
 
-def render_frame(path: str | Path, png: str | Path, dp: float, width: int = 720) -> str:
-    """Draw one frame into ``png`` (fluid by speed, boundary grey) and say what drew it.
+VIEWS = ("side", "oblique")  # render_frame's views
 
-    PyVista off-screen, as ParaView would show the frame's points as spheres, where an OpenGL context
-    can be had; else a matplotlib scatter. ``dp`` [m] sizes the particles.
-    """
-    f = read_frame(path)
-    fluid = f["type"] == 0
+
+def _pyvista_side(f: dict, dp: float, width: int):
+    """The plotter of a side view (x–z, parallel projection): the frame in the lower three quarters, the colour
+    bar above it."""
+    import pyvista as pv
+
     pts = f["points"]
     x0, x1 = float(pts[:, 0].min()), float(pts[:, 0].max())
     z0, z1 = float(pts[:, 2].min()), float(pts[:, 2].max())
+    height = int(np.clip(width * (z1 - z0) / (x1 - x0) / 0.75 * 1.12, 160, 600))  # room for the colour bar
+    half = 0.51 * max((x1 - x0) * height / width, (z1 - z0) / 0.75)  # half the height shown [m]
+    plotter = pv.Plotter(off_screen=True, window_size=(width, height))
+    _add_particles(plotter, f, size=max(1.0, 0.9 * dp * height / (2 * half)),  # a particle's diameter [px]
+                   bar={"position_x": 0.3, "position_y": 0.72, "width": 0.4, "height": 0.14})
+    plotter.view_xz()
+    plotter.enable_parallel_projection()
+    zc = z0 + half * 0.75
+    plotter.camera.focal_point = (0.5 * (x0 + x1), 0.0, zc)
+    plotter.camera.position = (0.5 * (x0 + x1), -10.0, zc)
+    plotter.camera.up = (0.0, 0.0, 1.0)
+    plotter.camera.parallel_scale = half
+    return plotter
+
+
+def _pyvista_oblique(f: dict, dp: float, width: int):
+    """The plotter of an oblique view of a 3D frame: from the front (-y), downstream (+x) and above, in
+    perspective, the colour bar below."""
+    import pyvista as pv
+
+    extent = np.ptp(f["points"], axis=0)
+    height = int(np.clip(width * 0.6, 160, 600))
+    plotter = pv.Plotter(off_screen=True, window_size=(width, height))
+    size = max(1.0, 0.9 * dp * width / (1.25 * max(float(extent[0]), 1e-9)))  # a particle's diameter [px]
+    _add_particles(plotter, f, size=size, bar={"position_x": 0.3, "position_y": 0.02, "width": 0.4, "height": 0.1})
+    plotter.view_vector((0.45, -1.0, 0.55), viewup=(0.0, 0.0, 1.0))
+    plotter.reset_camera()
+    plotter.camera.zoom(1.3)
+    return plotter
+
+
+def _crop_background(image: np.ndarray, margin: int = 6) -> np.ndarray:
+    """``image`` (rows, columns, RGB) without the rows and columns of its border that are all background (the
+    colour of its corner pixel), but for ``margin`` pixels."""
+    ink = np.any(image != image[0, 0], axis=-1)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    if not len(rows):
+        return image
+    r0, r1 = max(rows[0] - margin, 0), min(rows[-1] + margin + 1, image.shape[0])
+    c0, c1 = max(cols[0] - margin, 0), min(cols[-1] + margin + 1, image.shape[1])
+    return image[r0:r1, c0:c1]
+
+
+def _add_particles(plotter, f: dict, size: float, bar: dict) -> None:
+    """The boundary grey and the fluid by speed, as spheres of ``size`` pixels; the colour bar at ``bar``."""
+    import pyvista as pv
+
+    fluid = f["type"] == 0
+    if (~fluid).any():  # a frame of fluid only (output.frame_particles: fluid) has no boundary to draw
+        plotter.add_mesh(pv.PolyData(f["points"][~fluid]), color="gray", point_size=size,
+                         render_points_as_spheres=True)
+    water = pv.PolyData(f["points"][fluid])
+    water["speed [m/s]"] = f["speed"][fluid]
+    plotter.add_mesh(water, scalars="speed [m/s]", cmap="viridis", point_size=size, render_points_as_spheres=True,
+                     scalar_bar_args={**bar, "title_font_size": 12, "label_font_size": 11, "fmt": "%.2f"})
+
+
+def _matplotlib_frame(f: dict, path, png, dp: float, width: int, view: str) -> None:
+    """The matplotlib fallback of render_frame: the x–z scatter, or for ``oblique`` a 3D scatter."""
+    import matplotlib.pyplot as plt
+
+    pts = f["points"]
+    x0, x1 = float(pts[:, 0].min()), float(pts[:, 0].max())
+    z0, z1 = float(pts[:, 2].min()), float(pts[:, 2].max())
+    diameter = 0.9 * dp / (x1 - x0) * 0.8 * width / 100 * 72  # a particle on these axes [pt]
+    if view == "oblique":
+        fluid = f["type"] == 0
+        fig = plt.figure(figsize=(8.0, 4.0))
+        ax = fig.add_subplot(projection="3d")
+        size = max(0.3, (0.4 * dp / (x1 - x0) * 8.0 * 72) ** 2)  # a particle on the (smaller) 3D box [pt^2]
+        ax.scatter(*pts[~fluid].T, s=size, c="0.6", lw=0, alpha=0.5)
+        points = ax.scatter(*pts[fluid].T, s=size, c=f["speed"][fluid], cmap="viridis", lw=0)
+        ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+        ax.set_box_aspect(tuple(np.maximum(np.ptp(pts, axis=0), 0.05 * (x1 - x0))))
+        ax.set_yticks(np.round([pts[:, 1].min(), pts[:, 1].max()], 2))  # a narrow channel: its two sides
+        ax.view_init(elev=25, azim=-65)
+        fig.colorbar(points, ax=ax, label="|v| [m/s]", shrink=0.5, pad=0.12)
+    else:
+        fig, ax = plt.subplots(figsize=(width / 100, max(1.6, width / 100 * (z1 - z0) / (x1 - x0) + 0.8)))
+        points = scatter_frame(ax, path, size=max(0.5, diameter**2))
+        fig.colorbar(points, ax=ax, label="|v| [m/s]", fraction=0.03)
+    fig.savefig(png, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+
+
+def render_frame(path: str | Path, png: str | Path, dp: float, width: int = 720, view: str = "side") -> str:
+    """Draw one frame into ``png`` (fluid by speed, boundary grey) and say what drew it.
+
+    PyVista off-screen, as ParaView would show the frame's points as spheres, where an OpenGL context
+    can be had; else a matplotlib scatter. ``dp`` [m] sizes the particles. ``view``: ``side`` (the x–z
+    plane, parallel projection; a 3D frame is seen through its side) or ``oblique`` (for a 3D frame: from the
+    front, downstream and above, in perspective).
+    """
+    if view not in VIEWS:
+        raise ValueError(f"render_frame: view {view!r} is not one of {VIEWS}; give view='side' or 'oblique'")
+    f = read_frame(path)
     kind = pyvista_renderer()
     if kind:
-        import pyvista as pv
-
-        height = int(np.clip(width * (z1 - z0) / (x1 - x0) / 0.75 * 1.12, 160, 600))  # room for the colour bar
-        half = 0.51 * max((x1 - x0) * height / width, (z1 - z0) / 0.75)  # half the height shown [m]
-        size = max(1.0, 0.9 * dp * height / (2 * half))  # a particle's diameter in pixels
-        water = pv.PolyData(pts[fluid])
-        water["speed [m/s]"] = f["speed"][fluid]
-        plotter = pv.Plotter(off_screen=True, window_size=(width, height))
-        plotter.add_mesh(pv.PolyData(pts[~fluid]), color="gray", point_size=size, render_points_as_spheres=True)
-        plotter.add_mesh(water, scalars="speed [m/s]", cmap="viridis", point_size=size, render_points_as_spheres=True,
-                         scalar_bar_args={"position_x": 0.3, "position_y": 0.72, "width": 0.4, "height": 0.14,
-                                          "title_font_size": 12, "label_font_size": 11, "fmt": "%.2f"})
-        plotter.view_xz()
-        plotter.enable_parallel_projection()
-        zc = z0 + half * 0.75  # the particles in the lower three quarters, the colour bar above them
-        plotter.camera.focal_point = (0.5 * (x0 + x1), 0.0, zc)
-        plotter.camera.position = (0.5 * (x0 + x1), -10.0, zc)
-        plotter.camera.up = (0.0, 0.0, 1.0)
-        plotter.camera.parallel_scale = half
+        plotter = (_pyvista_side if view == "side" else _pyvista_oblique)(f, dp, width)
         image = plotter.screenshot(None, return_img=True)
         plotter.close()
+        if view == "oblique":
+            image = _crop_background(image)
         from PIL import Image as PILImage
 
         Path(png).write_bytes(_small_png(PILImage.fromarray(image)))
         return "PyVista, off-screen" + (" (EGL)" if kind == "egl" else "")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(width / 100, max(1.6, width / 100 * (z1 - z0) / (x1 - x0) + 0.8)))
-    diameter = 0.9 * dp / (x1 - x0) * 0.8 * width / 100 * 72  # a particle on these axes [pt]
-    points = scatter_frame(ax, path, size=max(0.5, diameter**2))
-    fig.colorbar(points, ax=ax, label="|v| [m/s]", fraction=0.03)
-    fig.savefig(png, dpi=100, bbox_inches="tight")
-    plt.close(fig)
+    _matplotlib_frame(f, path, png, dp, width, view)
     return "matplotlib scatter (PyVista could not render off-screen here)"
