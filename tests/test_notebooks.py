@@ -2,9 +2,9 @@
 
 Each notebook is executed with nbclient in a fresh python3 kernel started in notebooks/ (as Jupyter
 starts it; ``sphwarp.notebook.setup`` moves to the checkout of the imported package), with its run folders under a
-temporary directory (SPHWARP_NOTEBOOK_OUT). Executed one by one they took 81 s (01), 50 s (02) and
-103 s (03) on a 2-core CPU shared with other work (nbclient, warm Warp kernel cache). The executed copies are
-written next to the run folders, for a look after a failure.
+temporary directory (SPHWARP_NOTEBOOK_OUT). Executed one by one they took 81 s (01), 50 s (02),
+103 s (03) and 123-146 s (04) on a 2-core CPU shared with other work (nbclient, warm Warp kernel cache). The
+executed copies are written next to the run folders, for a look after a failure.
 """
 
 import os
@@ -23,7 +23,8 @@ CELL_TIMEOUT_S = 900  # one cell at most [s]; the longest small-setting cell tak
 
 
 def test_notebooks_exist():
-    assert {"01_wave_flume.ipynb", "02_calibration.ipynb", "03_stability.ipynb"} <= {p.name for p in NOTEBOOKS}
+    assert {"01_wave_flume.ipynb", "02_calibration.ipynb", "03_stability.ipynb", "04_waves_3d.ipynb"} <= {
+        p.name for p in NOTEBOOKS}
 
 
 NOTEBOOK_MAX_BYTES = 150_000  # a notebook file with its stored outputs
