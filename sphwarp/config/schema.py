@@ -418,7 +418,7 @@ class Wave(_Strict):
         if self.generation != "goring":
             raise ValueError(f"wave.generation: {self.generation} is a law for periodic waves; a solitary wave "
                              "is made by goring (Goring 1978), the default: remove the key")
-        self._unread(("ramp_periods", "phase"), "stokes2 / stokes3 / irregular")
+        self._unread(("ramp_periods", "phase"), "stokes2 / stokes3 / irregular / focused")
         self._unread(("group_periods",), "stokes2 / stokes3")
         self._unread(("spectrum", "gamma", "components", "f_range", "seed"), "irregular")
         self._unread(("focus_x", "focus_t"), "focused")
