@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dispersion import GRAVITY, angular_frequency, positive_array, wavenumber
+from .dispersion import GRAVITY, angular_frequency, positive_array
 from .irregular import JONSWAP_GAMMA, IrregularComponents, component_frequencies, components_of, jonswap_shape
 
 
@@ -40,10 +40,9 @@ def newwave_components(A, Tp, d, x_focus, t_focus, gamma=JONSWAP_GAMMA, n=64, f_
     A, Tp = float(positive_array("A", A)), float(positive_array("Tp", Tp))
     f, df = component_frequencies(Tp, n, f_range)
     shape = jonswap_shape(f, Tp, gamma, g)
-    amplitude = A * shape / float(np.sum(shape))
-    phase = np.mod(wavenumber(1.0 / f, d, g) * float(x_focus) - angular_frequency(1.0 / f) * float(t_focus),
-                   2.0 * np.pi)
-    return components_of(f, df, amplitude, phase, d, g)
+    comp = components_of(f, df, A * shape / float(np.sum(shape)), np.zeros_like(f), d, g)
+    phase = np.mod(comp.k * float(x_focus) - angular_frequency(1.0 / f) * float(t_focus), 2.0 * np.pi)
+    return comp._replace(phase=phase)
 
 
 def focus_lead(comp: IrregularComponents, x_focus: float, ramp_time: float, share: float = 0.99) -> float:
